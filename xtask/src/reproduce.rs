@@ -22,8 +22,9 @@ use crate::grid::{self, BASELINES, PAPER_ALGOS, PAPER_TASKS, RunSpec, Shard};
 /// Arguments of `cargo xtask reproduce`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct Args {
-    /// Protocol profile: `paper` (the paper as printed), `released` (the authors' code), `modern` (a CleanRL-style
-    /// baseline) or `quick` (the paper's protocol, few episodes, one seed: a first look).
+    /// Protocol profile: `paper` (the paper as printed), `paper-filled` (the paper with its silent points filled from
+    /// the authors' code), `released` (the authors' code), `modern` (a CleanRL-style baseline) or `quick` (the
+    /// paper's protocol, few episodes, one seed: a first look).
     #[arg(long, default_value = "paper")]
     pub profile: String,
     /// Shorthand for `--profile quick`.
@@ -84,11 +85,14 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         args.profile.to_ascii_lowercase()
     };
     let default_seeds = match profile.as_str() {
-        "paper" | "released" | "modern" => "0..4",
+        "paper" | "paper-filled" | "released" | "modern" => "0..4",
         // A first look: one seed of every task and algorithm.
         "quick" => "0",
         other => {
-            bail!("--profile `{other}` is unknown; valid profiles: paper, released, modern, quick")
+            bail!(
+                "--profile `{other}` is unknown; valid profiles: {}",
+                agents::profile::PROFILES.join(", ")
+            )
         }
     };
     let mut valid_tasks: Vec<&str> = PAPER_TASKS.to_vec();

@@ -1,6 +1,7 @@
 //! The three protocol profiles, every value in one place.
 //!
-//! `paper` is the paper as printed (Table 2, Section 4, Algorithm 1), `released` is the authors' public code, and
+//! `paper` is the paper as printed (Table 2, Section 4, Algorithm 1), `paper-filled` is `paper` with the points the
+//! paper leaves silent filled from the authors' code (the stable reading), `released` is the authors' public code, and
 //! `modern` is a Stable-Baselines3 / CleanRL baseline; `../shared/docs/protocols.md` describes each. `quick` is
 //! `paper` shortened to [`QUICK_EPISODES`] training and [`QUICK_EVAL_EPISODES`] test episodes: a first look at every
 //! task in minutes, not a reproduction. Every value below
@@ -33,7 +34,7 @@ use crate::config::{
 use crate::error::{AgentError, Result};
 
 /// The profile names, in the order `cargo xtask reproduce` documents them.
-pub const PROFILES: &[&str] = &["paper", "released", "modern", "quick"];
+pub const PROFILES: &[&str] = &["paper", "paper-filled", "released", "modern", "quick"];
 
 /// Training episodes of the `quick` profile: all six tasks × five algorithms, one seed, in about ten minutes on a
 /// 2-core machine (measured in docs/REPRODUCTION.md).
@@ -142,6 +143,28 @@ pub fn paper(task: &str, algo: Algo, seed: u64) -> Config {
             deterministic: true, // mean action (inf; the paper does not say)
         },
     }
+}
+
+/// The `paper-filled` profile: [`paper`] with the points the paper leaves silent filled from the authors' code.
+///
+/// Everything the paper prints stays as in [`paper`] (Table 2, Section 4, Algorithm 1, θ-space CIM with α = 2).
+/// Three points the paper does not state, and under which the inferred `paper` protocol is unstable (σ collapses or
+/// explodes, per-update KL up to 10³: docs/REPRODUCTION.md), are set as the authors' released code sets them
+/// (protocols.md §1b). Each was measured singly and together in the ablation of docs/REPRODUCTION.md
+/// ("The stable reading of the paper"); none is chosen by which algorithm it favours. Reward scaling, the fourth
+/// candidate of that ablation, is not included: the authors' code trains on raw rewards.
+pub fn paper_filled(task: &str, algo: Algo, seed: u64) -> Config {
+    let mut config = paper(task, algo, seed);
+    config.profile = "paper-filled".to_owned();
+    // Authors' code (P§1b): σ = softplus(tanh(·)) ∈ (0.31, 1.31); the paper only says Σ is a network output.
+    config.policy.std = StdParam::SoftplusTanh;
+    config.policy.sigma_min = 0.0; // unused by softplus-tanh
+    // Authors' code (P§1b): update at an episode end once ≥ 256 transitions are stored, so that the printed
+    // "update batch size 256" binds and each update averages over a set of trajectories D_i = {τ_k} (Algorithm 1).
+    config.update.trigger = Trigger::EpisodeEndAtLeast;
+    // Authors' code (P§1b): advantages normalised per batch; Algorithm 1 writes Â_t without defining it.
+    config.advantage.normalize = true;
+    config
 }
 
 /// The `released` profile: the authors' public code (P§2).
@@ -320,6 +343,7 @@ pub fn resolve(
 ) -> Result<Config> {
     match profile {
         "paper" => Ok(paper(task, algo, seed)),
+        "paper-filled" => Ok(paper_filled(task, algo, seed)),
         "released" => Ok(released(task, algo, seed)),
         "modern" => Ok(modern(task, algo, seed, facts)),
         "quick" => Ok(quick(task, algo, seed)),
