@@ -5,6 +5,7 @@
 
 use clap::{Parser, Subcommand};
 
+mod ablation;
 mod baselines;
 mod env_trace;
 mod eval;
@@ -26,6 +27,8 @@ struct Cli {
 enum Task {
     /// Reproduce the paper's Table 3 and Figures 2-5 (default profile: `paper`).
     Reproduce(reproduce::Args),
+    /// The ablation behind the `paper-filled` profile: `paper` with each silent point singly and together.
+    Ablation(ablation::Args),
     /// Replay actions from a qpos/qvel state on a MuJoCo task; one JSON line per step.
     EnvTrace(env_trace::Args),
     /// Table 3, statistics, verdicts and Figures 2-5 from run folders (`--figures-only`: Figs. 2-3).
@@ -41,6 +44,7 @@ enum Task {
 fn main() -> anyhow::Result<()> {
     match Cli::parse().task {
         Task::Reproduce(args) => reproduce::run(&args),
+        Task::Ablation(args) => ablation::run(&args),
         Task::EnvTrace(args) => env_trace::run(&args),
         Task::Report(args) => report::run(&args),
         Task::Train(args) => train::run(&args),
