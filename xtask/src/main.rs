@@ -10,6 +10,7 @@ mod baselines;
 mod env_trace;
 mod eval;
 mod grid;
+mod progress;
 mod report;
 mod reproduce;
 mod slurm;

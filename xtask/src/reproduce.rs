@@ -12,12 +12,12 @@ use std::sync::Mutex;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, bail};
-use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use agents::config::{Algo, BudgetUnit};
 
 use crate::baselines::{self, Baseline};
 use crate::grid::{self, BASELINES, PAPER_ALGOS, PAPER_TASKS, RunSpec, Shard};
+use crate::progress::{Monitor, RunMonitor, RunPlan, Style};
 
 /// Arguments of `cargo xtask reproduce`.
 #[derive(Debug, Clone, clap::Args)]
@@ -63,6 +63,10 @@ pub struct Args {
     /// Do not build the report at the end (a shard of a cluster job usually leaves it to `cargo xtask report`).
     #[arg(long)]
     pub no_report: bool,
+    /// Seconds between progress lines when stderr is not a terminal (a log file, Slurm's output).
+    #[arg(long, value_name = "SECONDS", env = "XTASK_PROGRESS_EVERY", default_value = crate::progress::DEFAULT_EVERY_S,
+          value_parser = crate::progress::parse_interval)]
+    pub progress_every: Duration,
 }
 
 /// What every run of one invocation shares.
@@ -76,9 +80,18 @@ pub struct Plan {
     pub results: PathBuf,
 }
 
-/// Runs the reproduction.
-pub fn run(args: &Args) -> anyhow::Result<()> {
-    let started = Instant::now();
+/// A checked invocation: its plan and the runs of its grid (shard).
+#[derive(Debug)]
+pub struct Prepared {
+    /// What every run shares.
+    pub plan: Plan,
+    /// The runs of the grid (or of its shard), in the grid's order.
+    pub runs: Vec<RunSpec>,
+}
+
+/// Checks every argument (profile, tasks, algorithms, seeds, shard, `--set`) and resolves the grid, training nothing;
+/// `cargo xtask slurm` calls it so that a bad argument fails before a job is submitted.
+pub fn prepare(args: &Args) -> anyhow::Result<Prepared> {
     let profile = if args.quick {
         "quick".to_owned()
     } else {
@@ -146,6 +159,16 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         &algos_and_baselines,
         &seeds,
     ));
+    Ok(Prepared { plan, runs })
+}
+
+/// Runs the reproduction.
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let Prepared { plan, runs } = prepare(args)?;
+    let profile = plan.profile.clone();
+    let shard = args.shard.unwrap_or(Shard::WHOLE);
+    crate::progress::exit_on_interrupt_with_resume_hint()?;
     let pending: Vec<RunSpec> = runs
         .iter()
         .filter(|run| !run.is_finished(&plan.results))
@@ -163,7 +186,14 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         .jobs
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
         .max(1);
-    let failures = run_pool(&plan, pending, jobs)?;
+    let finished_before = runs.len() - pending.len();
+    let failures = run_pool(
+        &plan,
+        pending,
+        finished_before,
+        jobs,
+        args.progress_every,
+    )?;
 
     if !args.no_report {
         let profile_root = plan.results.join(&plan.profile);
@@ -196,50 +226,42 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Trains the pending runs on `jobs` threads, one progress bar per running job and one overall bar. Returns the runs
-/// that failed with their errors; a failed run does not stop the others.
+/// Trains the pending runs on `jobs` threads, with their progress shown by `progress::Monitor` (bars on a
+/// terminal, a line every `progress_every` otherwise). Returns the runs that failed with their errors; a failed run
+/// does not stop the others.
 fn run_pool(
     plan: &Plan,
     pending: Vec<RunSpec>,
+    finished_before: usize,
     jobs: usize,
+    progress_every: Duration,
 ) -> anyhow::Result<Vec<(RunSpec, anyhow::Error)>> {
     if pending.is_empty() {
         return Ok(Vec::new());
     }
-    let multi = MultiProgress::new();
-    if std::env::var_os("CI").is_some() {
-        multi.set_draw_target(ProgressDrawTarget::hidden());
-    }
-    let overall = multi.add(ProgressBar::new(pending.len() as u64));
-    overall.set_style(
-        ProgressStyle::with_template(
-            "{prefix:>24} [{bar:30}] {pos}/{len} runs, elapsed {elapsed}, eta {eta}",
-        )?
-        .progress_chars("=> "),
+    let plans = pending
+        .iter()
+        .map(|run| run_plan(plan, run))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let monitor = Monitor::new(
+        Style::detect(false, progress_every),
+        plans,
+        finished_before,
+        jobs,
+        false,
     );
-    overall.set_prefix("overall");
-    overall.enable_steady_tick(Duration::from_millis(500));
-    let job_style = ProgressStyle::with_template(
-        "{prefix:>24} [{bar:30}] {pos}/{len} {msg} ({per_sec}, eta {eta})",
-    )?
-    .progress_chars("=> ");
-
-    let queue = Mutex::new(VecDeque::from(pending));
+    let queue = Mutex::new(pending.into_iter().enumerate().collect::<VecDeque<_>>());
     let failures = Mutex::new(Vec::new());
     std::thread::scope(|scope| {
         for _ in 0..jobs {
             scope.spawn(|| {
                 // A poisoned queue (a panicking worker) ends this worker too; the others finish their runs.
-                while let Some(run) = queue.lock().map_or(None, |mut q| q.pop_front()) {
-                    let bar = multi.insert_before(&overall, ProgressBar::new(0));
-                    bar.set_style(job_style.clone());
-                    bar.set_prefix(format!("{}/{}/{}", run.task, run.algo, run.seed));
-                    let outcome = execute(plan, &run, &bar);
-                    bar.finish_and_clear();
-                    multi.remove(&bar);
-                    overall.inc(1);
+                while let Some((index, run)) = queue.lock().map_or(None, |mut q| q.pop_front()) {
+                    let progress = monitor.start(index);
+                    let outcome = execute(plan, &run, &progress);
+                    progress.finish(outcome.is_ok());
                     if let Err(error) = outcome {
-                        overall.println(format!("{run}: failed: {error:#}"));
+                        monitor.println(&format!("{run}: failed: {error:#}"));
                         if let Ok(mut list) = failures.lock() {
                             list.push((run, error));
                         }
@@ -248,25 +270,55 @@ fn run_pool(
             });
         }
     });
-    overall.finish();
+    monitor.finish();
     Ok(failures.into_inner().unwrap_or_default())
 }
 
+/// What the progress view needs to know of a run's cost.
+fn run_plan(plan: &Plan, run: &RunSpec) -> anyhow::Result<RunPlan> {
+    let label = format!("{}/{}/{}", run.task, run.algo, run.seed);
+    Ok(if Baseline::from_name(&run.algo).is_some() {
+        let reference = baseline_reference(plan, run)?;
+        RunPlan {
+            label,
+            task: run.task.clone(),
+            unit: BudgetUnit::Episodes,
+            budget: u64::from(reference.eval.episodes),
+            episode_cap: u64::from(reference.run.episode_cap),
+            learner: false,
+        }
+    } else {
+        let config = run_config(plan, run)?;
+        RunPlan {
+            label,
+            task: run.task.clone(),
+            unit: config.run.budget_unit,
+            budget: config.run.budget,
+            episode_cap: u64::from(config.run.episode_cap),
+            learner: true,
+        }
+    })
+}
+
+/// The configuration whose episode cap and test-episode count a baseline of `run.task` uses.
+fn baseline_reference(plan: &Plan, run: &RunSpec) -> anyhow::Result<agents::config::Config> {
+    run_config(
+        plan,
+        &RunSpec {
+            algo: PAPER_ALGOS[0].to_owned(),
+            ..run.clone()
+        },
+    )
+}
+
 /// Runs one grid entry to completion: a baseline evaluation, or training (resuming if interrupted) and evaluation.
-fn execute(plan: &Plan, run: &RunSpec, bar: &ProgressBar) -> anyhow::Result<()> {
+fn execute(plan: &Plan, run: &RunSpec, progress: &RunMonitor<'_>) -> anyhow::Result<()> {
     let dir = run.dir(&plan.results);
     if let Some(baseline) = Baseline::from_name(&run.algo) {
         // Same episode cap and number of test episodes as the trained agents of this task.
-        let reference = run_config(
-            plan,
-            &RunSpec {
-                algo: PAPER_ALGOS[0].to_owned(),
-                ..run.clone()
-            },
-        )?;
+        let reference = baseline_reference(plan, run)?;
         let task: envs::Task = run.task.parse()?;
         let episodes = reference.eval.episodes as usize;
-        bar.set_length(episodes as u64);
         baselines::write_run(
             &dir,
             &plan.profile,
@@ -276,25 +328,11 @@ fn execute(plan: &Plan, run: &RunSpec, bar: &ProgressBar) -> anyhow::Result<()> 
             reference.run.episode_cap as usize,
             run.seed,
         )?;
-        bar.set_position(episodes as u64);
         return Ok(());
     }
     let config = run_config(plan, run)?;
-    let unit_is_episodes = config.run.budget_unit == BudgetUnit::Episodes;
-    bar.set_length(config.run.budget);
-    bar.set_message(if unit_is_episodes {
-        "episodes"
-    } else {
-        "env steps"
-    });
-    agents::run::train(&config, &dir, |progress| {
-        bar.set_position(if unit_is_episodes {
-            progress.episodes
-        } else {
-            progress.env_steps
-        });
-    })
-    .with_context(|| format!("training {run} in {}", dir.display()))?;
+    agents::run::train(&config, &dir, |p| progress.update(p))
+        .with_context(|| format!("training {run} in {}", dir.display()))?;
     Ok(())
 }
 

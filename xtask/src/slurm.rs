@@ -7,9 +7,10 @@
 //! timed-out array task that is resubmitted resumes its runs from their checkpoints. When the array is done,
 //! `cargo xtask report --results <dir>` (or the dependent job printed by this command) builds the outputs.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
-use anyhow::{Context, bail};
+use anyhow::{Context, anyhow, bail};
+use clap::Parser;
 
 /// Arguments of `cargo xtask slurm`.
 #[derive(Debug, Clone, clap::Args)]
@@ -42,35 +43,34 @@ pub struct Args {
 
 /// Writes the job-array script.
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let script = render(
-        args,
-        &std::env::current_exe().context("locating the xtask binary")?,
-        &std::env::current_dir()?,
-    )?;
+    let workdir = std::env::current_dir()?;
+    let binary = std::env::current_exe().context("locating the xtask binary")?;
+    let script = render(args, &binary, &workdir)?;
     agents::record::write_atomic(&args.out, script.as_bytes())?;
+    let report = report_command(&binary, &checked_reproduce_args(args)?);
     println!(
         "slurm: wrote {} ({} array tasks)",
         args.out.display(),
         args.shards
     );
+    println!("slurm: submit with `sbatch {}`", args.out.display());
+    println!("slurm: when the array is done, build the report (in {}):", workdir.display());
+    println!("    {report}");
     println!(
-        "slurm: submit with `sbatch {}`; when it is done: `cargo xtask report --results results`",
-        args.out.display()
+        "slurm: or as a dependent job: sbatch --dependency=afterok:<array job id> --wrap {}",
+        shell_quote(&format!("cd {} && {report}", shell_quote(&workdir.to_string_lossy())))
     );
     Ok(())
 }
 
-/// The script's text. `binary` is the xtask executable, `workdir` the workspace root.
-pub fn render(
-    args: &Args,
-    binary: &std::path::Path,
-    workdir: &std::path::Path,
-) -> anyhow::Result<String> {
-    if args.shards == 0 {
-        bail!("--shards must be at least 1");
-    }
-    if args.cpus_per_task == 0 {
-        bail!("--cpus-per-task must be at least 1");
+/// The `reproduce` arguments after `--`, parsed and checked as `reproduce` itself would (profile, tasks,
+/// algorithms, seeds, `--set` values), so that a bad one fails here and not on the cluster.
+fn checked_reproduce_args(args: &Args) -> anyhow::Result<crate::reproduce::Args> {
+    #[derive(Debug, clap::Parser)]
+    #[command(name = "reproduce", no_binary_name = true)]
+    struct Reproduce {
+        #[command(flatten)]
+        args: crate::reproduce::Args,
     }
     for forbidden in ["--shard", "--jobs", "--no-report"] {
         if args
@@ -83,11 +83,62 @@ pub fn render(
             );
         }
     }
+    let parsed = Reproduce::try_parse_from(&args.reproduce_args)
+        .map_err(|e| anyhow!("the `reproduce` arguments after `--`: {}", e.render()))?
+        .args;
+    let prepared = crate::reproduce::prepare(&parsed)
+        .context("checking the `reproduce` arguments after `--`")?;
+    if args.shards > prepared.runs.len() {
+        bail!(
+            "--shards {} is more than the grid's {} runs: {} array tasks would have nothing to do",
+            args.shards,
+            prepared.runs.len(),
+            args.shards - prepared.runs.len()
+        );
+    }
+    Ok(parsed)
+}
+
+/// The command that builds the merged report of the grid `reproduce` describes, from its `--results` folder.
+fn report_command(binary: &Path, reproduce: &crate::reproduce::Args) -> String {
+    let profile = if reproduce.quick {
+        "quick".to_owned()
+    } else {
+        reproduce.profile.to_ascii_lowercase()
+    };
+    let profile_root = reproduce.results.join(&profile);
+    [
+        shell_quote(&binary.to_string_lossy()),
+        "report".to_owned(),
+        "--results".to_owned(),
+        shell_quote(&profile_root.to_string_lossy()),
+        "--profile".to_owned(),
+        shell_quote(&profile),
+        "--out".to_owned(),
+        shell_quote(&profile_root.join("report").to_string_lossy()),
+    ]
+    .join(" ")
+}
+
+/// The script's text. `binary` is the xtask executable, `workdir` the workspace root.
+pub fn render(args: &Args, binary: &Path, workdir: &Path) -> anyhow::Result<String> {
+    if args.shards == 0 {
+        bail!("--shards must be at least 1");
+    }
+    if args.cpus_per_task == 0 {
+        bail!("--cpus-per-task must be at least 1");
+    }
     for value in [&args.time, &args.mem] {
         if value.is_empty() || value.chars().any(char::is_whitespace) {
             bail!("`{value}` is not a valid Slurm value (empty or with white space)");
         }
     }
+    let reproduce = checked_reproduce_args(args)?;
+    let script_path = if args.out.is_absolute() {
+        args.out.clone()
+    } else {
+        workdir.join(&args.out)
+    };
     let mut text = String::new();
     text.push_str("#!/bin/bash\n");
     text.push_str(
@@ -107,6 +158,12 @@ pub fn render(
     text.push_str("#SBATCH --output=slurm-%A_%a.out\n");
     text.push_str("set -euo pipefail\n");
     text.push_str(&format!("cd {}\n", shell_quote(&workdir.to_string_lossy())));
+    text.push_str("# Printed by an interrupted shard (scancel, time limit) beside the command that resumes it.\n");
+    text.push_str(&format!(
+        "export {}=\"sbatch --array=${{SLURM_ARRAY_TASK_ID}} \"{}\n",
+        crate::progress::RESUME_HINT_VAR,
+        shell_quote(&script_path.to_string_lossy())
+    ));
     text.push_str("# One disjoint shard of the grid per array task; finished runs are skipped, interrupted ones resume.\n");
     let mut command = vec![
         shell_quote(&binary.to_string_lossy()),
@@ -123,15 +180,12 @@ pub fn render(
     text.push_str(
         "# After the whole array has finished (e.g. sbatch --dependency=afterok:<array job id>):\n",
     );
-    text.push_str(&format!(
-        "#   {} report --results results\n",
-        shell_quote(&binary.to_string_lossy())
-    ));
+    text.push_str(&format!("#   {}\n", report_command(binary, &reproduce)));
     Ok(text)
 }
 
 /// Quotes `value` for a POSIX shell unless it is made only of safe characters.
-fn shell_quote(value: &str) -> String {
+pub(crate) fn shell_quote(value: &str) -> String {
     let safe = !value.is_empty()
         && value
             .chars()
@@ -177,6 +231,57 @@ mod tests {
         ));
         assert!(text.contains("--no-report --profile paper\n"));
         assert!(text.contains("cd /w\n"));
+        assert!(text.contains(
+            "export XTASK_RESUME_HINT=\"sbatch --array=${SLURM_ARRAY_TASK_ID} \"/w/x.slurm\n"
+        ));
+    }
+
+    #[test]
+    fn invalid_reproduce_arguments_fail_before_a_script_is_written() {
+        for (extra, expected) in [
+            (&["--profile", "papr"][..], "papr"),
+            (&["--tasks", "hoper"][..], "hoper"),
+            (&["--algos", "ppo-foo"][..], "ppo-foo"),
+            (&["--seeds", "3..1"][..], "3..1"),
+            (&["--set", "cim.sigmaa=1"][..], "cim.sigmaa"),
+            (&["--set", "cim.sigma=-1"][..], "cim.sigma"),
+            (&["--no-such-flag"][..], "--no-such-flag"),
+        ] {
+            let message = format!(
+                "{:#}",
+                render(&args(2, extra), Path::new("x"), Path::new("/w")).unwrap_err()
+            );
+            assert!(message.contains(expected), "{extra:?}: {message}");
+        }
+        // One Pendulum task, one algorithm, one seed, no baselines: a single run cannot fill two array tasks.
+        let message = render(
+            &args(
+                2,
+                &["--tasks", "pendulum", "--algos", "ppo-kl", "--seeds", "0", "--no-baselines"],
+            ),
+            Path::new("x"),
+            Path::new("/w"),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(message.contains("--shards 2"), "{message}");
+    }
+
+    #[test]
+    fn the_report_hint_uses_the_results_folder_it_was_given() {
+        let text = render(
+            &args(2, &["--quick", "--tasks", "pendulum", "--results", "/scratch/my results"]),
+            Path::new("/w/xtask"),
+            Path::new("/w"),
+        )
+        .unwrap();
+        assert!(
+            text.contains(
+                "#   /w/xtask report --results '/scratch/my results/quick' --profile quick \
+                 --out '/scratch/my results/quick/report'\n"
+            ),
+            "{text}"
+        );
     }
 
     #[test]

@@ -10,9 +10,8 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use anyhow::Context;
-use indicatif::{ProgressBar, ProgressStyle};
 
-use agents::config::{Algo, BudgetUnit};
+use agents::config::Algo;
 
 /// Arguments of `cargo xtask train`.
 #[derive(Debug, clap::Args)]
@@ -41,9 +40,13 @@ pub struct Args {
     /// TOML file of overrides, applied before --episodes and --set.
     #[arg(long)]
     pub config: Option<PathBuf>,
-    /// No progress bar.
+    /// No progress bar or progress lines.
     #[arg(long)]
     pub quiet: bool,
+    /// Seconds between progress lines when stderr is not a terminal (a log file, Slurm's output).
+    #[arg(long, value_name = "SECONDS", env = "XTASK_PROGRESS_EVERY", default_value = crate::progress::DEFAULT_EVERY_S,
+          value_parser = crate::progress::parse_interval)]
+    pub progress_every: Duration,
 }
 
 /// Parses `key=value` pairs.
@@ -81,40 +84,26 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             config.profile, config.task, config.algo, config.seed
         ))
     });
-    let unit = match config.run.budget_unit {
-        BudgetUnit::Episodes => "episodes",
-        BudgetUnit::EnvSteps => "env steps",
-    };
-    let bar = if args.quiet {
-        ProgressBar::hidden()
-    } else {
-        ProgressBar::new(config.run.budget)
-    };
-    bar.set_style(
-        ProgressStyle::with_template(&format!(
-            "{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {unit} (eta {{eta}}) {{msg}}"
-        ))
-        .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    crate::progress::exit_on_interrupt_with_resume_hint()?;
+    let monitor = crate::progress::Monitor::new(
+        crate::progress::Style::detect(args.quiet, args.progress_every),
+        vec![crate::progress::RunPlan {
+            label: format!("{}/{}/{}", config.task, config.algo, config.seed),
+            task: config.task.clone(),
+            unit: config.run.budget_unit,
+            budget: config.run.budget,
+            episode_cap: u64::from(config.run.episode_cap),
+            learner: true,
+        }],
+        0,
+        1,
+        true,
     );
-    bar.enable_steady_tick(Duration::from_millis(500));
-    let budget_unit = config.run.budget_unit;
-    let summary = agents::run::train(&config, &out, |p| {
-        bar.set_position(match budget_unit {
-            BudgetUnit::Episodes => p.episodes,
-            BudgetUnit::EnvSteps => p.env_steps,
-        });
-        let rate = p.episodes as f64 / p.elapsed_s.max(1e-9);
-        let steps = p.env_steps as f64 / p.elapsed_s.max(1e-9);
-        let last = p
-            .last_return
-            .map_or_else(|| "-".to_owned(), |r| format!("{r:.1}"));
-        bar.set_message(format!(
-            "{rate:.1} ep/s, {steps:.0} steps/s, update {}, last return {last}",
-            p.updates
-        ));
-    })
-    .with_context(|| format!("training into {}", out.display()))?;
-    bar.finish_and_clear();
+    let run_progress = monitor.start(0);
+    let outcome = agents::run::train(&config, &out, |p| run_progress.update(p));
+    run_progress.finish(outcome.is_ok());
+    monitor.finish();
+    let summary = outcome.with_context(|| format!("training into {}", out.display()))?;
     if summary.already_finished {
         println!(
             "{} is already finished (eval.json exists); nothing to do.",

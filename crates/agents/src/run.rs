@@ -179,6 +179,11 @@ pub struct Progress {
     pub last_return: Option<f64>,
     /// Wall time of this process so far (seconds).
     pub elapsed_s: f64,
+    /// Training episodes restored from the checkpoint when this process started (0 for a fresh run): a rate or an
+    /// ETA counts `episodes - restored_episodes` against `elapsed_s`, so a resumed run does not look faster.
+    pub restored_episodes: u64,
+    /// Environment steps restored from the checkpoint when this process started (0 for a fresh run).
+    pub restored_env_steps: u64,
 }
 
 /// What [`train`] returns.
@@ -693,6 +698,7 @@ pub fn train_with_env(
         }
     };
 
+    let (restored_episodes, restored_env_steps) = (runner.episodes, runner.env_steps);
     let mut rollout = Rollout::new(facts.obs_dim, facts.act_dim);
     let mut finished_returns = Vec::new();
     while !runner.finished() {
@@ -730,6 +736,8 @@ pub fn train_with_env(
             fraction: runner.fraction(),
             last_return: runner.last_return,
             elapsed_s: runner.started.elapsed().as_secs_f64(),
+            restored_episodes,
+            restored_env_steps,
         });
     }
     runner.checkpoint(true)?;

@@ -188,7 +188,14 @@ fn same_seed_gives_identical_files() {
 fn resume_equals_uninterrupted(profile: &str, algo: Algo, sets: &[(&str, &str)], crash_after: u64) {
     let cfg = config(profile, algo, sets);
     let straight = tmp(&format!("straight-{profile}-{algo}"));
-    run::train(&cfg, &straight, |_| {}).unwrap();
+    let mut straight_reports = Vec::new();
+    run::train(&cfg, &straight, |p| straight_reports.push(p.clone())).unwrap();
+    // A fresh run restores nothing.
+    assert!(
+        straight_reports
+            .iter()
+            .all(|p| p.restored_episodes == 0 && p.restored_env_steps == 0)
+    );
 
     let resumed = tmp(&format!("resumed-{profile}-{algo}"));
     // A crash right after update `crash_after` (one row past the checkpoint, so resume must cut it off).
@@ -202,10 +209,24 @@ fn resume_equals_uninterrupted(profile: &str, algo: Algo, sets: &[(&str, &str)],
     assert!(crashed.is_err());
     assert!(!resumed.join(files::EVAL).exists());
     assert!(!run::checkpoint_finished(&resumed).unwrap());
-    let summary = run::train(&cfg, &resumed, |_| {}).unwrap();
+    let mut first_resumed_report = None;
+    let summary = run::train(&cfg, &resumed, |p| {
+        first_resumed_report.get_or_insert_with(|| p.clone());
+    })
+    .unwrap();
     assert!(summary.resumed);
 
     let label = format!("{profile} {algo}");
+    // The resumed process reports what it restored (the counters after the checkpointed update), so that rates and
+    // ETAs can count only its own work.
+    let first = first_resumed_report.expect("the resumed run reports progress");
+    let at_checkpoint = &straight_reports[first.updates as usize - 2];
+    assert_eq!(
+        (first.restored_episodes, first.restored_env_steps),
+        (at_checkpoint.episodes, at_checkpoint.env_steps),
+        "{label}: restored counters"
+    );
+    assert!(first.restored_env_steps > 0, "{label}");
     assert_eq!(
         metrics_without_wall_time(&straight),
         metrics_without_wall_time(&resumed),

@@ -1,0 +1,984 @@
+//! Progress of `train` and `reproduce`, for a person at a terminal and for a log file.
+//!
+//! On a terminal, live bars (indicatif). Anywhere else (a log file, a pipe, a Slurm output file) bars would draw
+//! nothing until the end, so one line goes to stderr every `--progress-every` seconds (30 by default) and once at the
+//! end: runs done/total, this process's episodes, its env steps/s and episodes/s, and the ETA.
+//!
+//! Rates and the ETA count only this process's work: a resumed run reports what it restored from its checkpoint
+//! (`agents::run::Progress::restored_*`), and that is left out. The ETA weighs every unfinished run by its expected
+//! cost, its remaining budget times its task's cost per unit of budget, not by the number of runs (a Humanoid run
+//! costs ~7× a Swimmer run). The cost per unit is measured in this process for each (task, budget unit) that has run
+//! here, and for the others it is the task's relative cost per env step (`prior_us_per_step`, from the figures of
+//! docs/PERFORMANCE.md) scaled by how fast this machine ran the measured work.
+//!
+//! An interrupt (SIGINT or SIGTERM: Ctrl-C, `kill`, Slurm's `scancel` and time limit) prints the exact command that
+//! resumes and exits with status 128 + the signal's number. Nothing needs saving first: every result file is written
+//! atomically and an unfinished run resumes from its last checkpoint (the CSVs are cut back to it), the same
+//! guarantee a SIGKILL already has.
+
+use std::io::IsTerminal;
+use std::sync::atomic::AtomicBool;
+use std::sync::{Arc, Condvar, Mutex, MutexGuard};
+use std::time::{Duration, Instant};
+
+use anyhow::Context;
+use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use agents::config::BudgetUnit;
+
+/// Default seconds between two progress lines.
+pub const DEFAULT_EVERY_S: &str = "30";
+
+/// Parses `--progress-every`: seconds, a positive finite number (fractions allowed, so a test can ask for 0.05).
+pub fn parse_interval(text: &str) -> Result<Duration, String> {
+    let seconds: f64 = text
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{text}` is not a number of seconds"))?;
+    if !(seconds.is_finite() && seconds > 0.0 && seconds <= 1e9) {
+        return Err(format!(
+            "`{text}` is out of range: expected seconds > 0 (and at most 1e9)"
+        ));
+    }
+    Ok(Duration::from_secs_f64(seconds))
+}
+
+/// How a run's expected cost is reckoned.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunPlan {
+    /// Shown on the run's bar, e.g. `hopper/ppo-clip/0`.
+    pub label: String,
+    /// Lowercase task name.
+    pub task: String,
+    /// What the budget counts.
+    pub unit: BudgetUnit,
+    /// The budget, in `unit`.
+    pub budget: u64,
+    /// Steps per episode at most (the profile's cap).
+    pub episode_cap: u64,
+    /// False for the baselines: evaluation episodes only, no learner.
+    pub learner: bool,
+}
+
+impl RunPlan {
+    /// The class whose measured cost per unit stands for this run's.
+    fn class(&self) -> String {
+        format!("{}/{}/{}", self.task, unit_name(self.unit), self.learner)
+    }
+
+    /// Relative cost of one unit of budget before anything is measured: µs per env step on the project's machine
+    /// times the steps a unit holds (the episode cap for episode budgets, an upper bound for tasks that terminate).
+    fn prior_per_unit(&self) -> f64 {
+        let steps_per_unit = match self.unit {
+            BudgetUnit::Episodes => self.episode_cap.max(1) as f64,
+            BudgetUnit::EnvSteps => 1.0,
+        };
+        prior_us_per_step(&self.task, self.learner) * steps_per_unit
+    }
+}
+
+fn unit_name(unit: BudgetUnit) -> &'static str {
+    match unit {
+        BudgetUnit::Episodes => "episodes",
+        BudgetUnit::EnvSteps => "env steps",
+    }
+}
+
+/// Microseconds per environment step on the project's 2-core machine (docs/PERFORMANCE.md), used only as relative
+/// weights for tasks this process has not run yet.
+///
+/// Physics: the `envs` table (quiet machine, env steps/s): Swimmer 19,304, Reacher 38,220, Hopper 8,425, Walker2d
+/// 5,912, Ant 2,997, Humanoid 1,171; Pendulum (pure Rust, a few trigonometric calls) is taken as 1 µs. The learner
+/// (action sampling, the update's forward and backward passes, CSV rows) adds per step what the `agents` table
+/// measured for `paper` training beyond physics: Hopper 1e6/4,415 − 1e6/9,479 = 121 µs at 11 observation
+/// dimensions, Humanoid 1e6/1,136 − 1e6/2,107 = 406 µs at 376, interpolated linearly in the observation dimension
+/// (the first layer's width is the only part of the networks that changes with the task).
+pub fn prior_us_per_step(task: &str, learner: bool) -> f64 {
+    const HOPPER_LEARNER_US: f64 = 121.0;
+    const HUMANOID_LEARNER_US: f64 = 406.0;
+    let (env_steps_per_s, obs_dim) = match task {
+        "swimmer" => (19_304.0, 8.0),
+        "reacher" => (38_220.0, 11.0),
+        "walker2d" => (5_912.0, 17.0),
+        "ant" => (2_997.0, 111.0),
+        "humanoid" => (1_171.0, 376.0),
+        "pendulum" => (1e6, 3.0),
+        // Hopper, and any task added later until it is measured.
+        _ => (8_425.0, 11.0),
+    };
+    let physics = 1e6 / env_steps_per_s;
+    if !learner {
+        return physics;
+    }
+    let learner_us = HOPPER_LEARNER_US
+        + (obs_dim - 11.0) * (HUMANOID_LEARNER_US - HOPPER_LEARNER_US) / (376.0 - 11.0);
+    physics + learner_us.max(0.0)
+}
+
+/// Work this process has done on one class of runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Work {
+    /// Runs of one class share their measured cost per unit.
+    pub class: String,
+    /// Relative cost per unit before measurement ([`prior_us_per_step`] × steps per unit).
+    pub prior_per_unit: f64,
+    /// Units of budget done by this process (restored ones excluded).
+    pub units: f64,
+    /// Seconds this process spent on them (per run, so parallel runs add up).
+    pub seconds: f64,
+}
+
+/// What is left of one unfinished run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Pending {
+    /// As [`Work::class`].
+    pub class: String,
+    /// As [`Work::prior_per_unit`].
+    pub prior_per_unit: f64,
+    /// Units of budget left.
+    pub units: f64,
+}
+
+/// Seconds until every pending run is done on `jobs` parallel workers, or `None` before anything was measured.
+///
+/// Each pending run costs its units × its class's measured seconds per unit, or, for a class not measured yet, × its
+/// prior cost per unit × (measured seconds ÷ the prior cost of the measured work). The runs are spread over the
+/// workers, but one run cannot be shared: the ETA is the larger of total ÷ jobs and the most expensive single run.
+pub fn eta_seconds(pending: &[Pending], work: &[Work], jobs: usize) -> Option<f64> {
+    if pending.iter().all(|p| p.units <= 0.0) {
+        return Some(0.0);
+    }
+    let measured_s: f64 = work.iter().map(|w| w.seconds).sum();
+    let measured_prior: f64 = work.iter().map(|w| w.units * w.prior_per_unit).sum();
+    if !(measured_s > 0.0 && measured_prior > 0.0) {
+        return None;
+    }
+    let scale = measured_s / measured_prior;
+    let per_unit = |pending: &Pending| {
+        let (seconds, units) = work
+            .iter()
+            .filter(|w| w.class == pending.class)
+            .fold((0.0, 0.0), |(s, u), w| (s + w.seconds, u + w.units));
+        if units > 0.0 {
+            seconds / units
+        } else {
+            pending.prior_per_unit * scale
+        }
+    };
+    let costs: Vec<f64> = pending
+        .iter()
+        .map(|p| p.units.max(0.0) * per_unit(p))
+        .collect();
+    let total: f64 = costs.iter().sum();
+    let longest = costs.iter().copied().fold(0.0, f64::max);
+    Some((total / jobs.max(1) as f64).max(longest))
+}
+
+/// One run's position in its budget, shown when the process trains a single run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Budget {
+    /// Units done, restored ones included.
+    pub done: u64,
+    /// The budget.
+    pub total: u64,
+    /// `episodes` or `env steps`.
+    pub unit: &'static str,
+}
+
+/// Everything one progress line says.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Snapshot {
+    /// Seconds since this process started.
+    pub elapsed_s: f64,
+    /// Runs of this invocation (shard), finished before it started included.
+    pub runs_total: usize,
+    /// Runs finished, before or by this process.
+    pub runs_done: usize,
+    /// Runs being trained now.
+    pub runs_running: usize,
+    /// Runs that failed in this process.
+    pub runs_failed: usize,
+    /// Training episodes finished by this process.
+    pub episodes: u64,
+    /// Env steps done by this process.
+    pub env_steps: u64,
+    /// The single run's budget (`train`), none for a grid.
+    pub budget: Option<Budget>,
+    /// Seconds left, if it can be estimated yet.
+    pub eta_s: Option<f64>,
+}
+
+/// The progress line, e.g. `progress: runs 3/32 done, 2 running | this process: 41230 episodes, 2310 steps/s,
+/// 14.2 episodes/s | elapsed 1h02m | eta 5h12m`.
+pub fn format_line(s: &Snapshot) -> String {
+    let mut line = format!("progress: runs {}/{} done", s.runs_done, s.runs_total);
+    if s.runs_running > 0 {
+        line.push_str(&format!(", {} running", s.runs_running));
+    }
+    if s.runs_failed > 0 {
+        line.push_str(&format!(", {} failed", s.runs_failed));
+    }
+    if let Some(budget) = &s.budget {
+        line.push_str(&format!(
+            " | {}/{} {}",
+            budget.done, budget.total, budget.unit
+        ));
+    }
+    let per_s = |count: u64| {
+        if s.elapsed_s > 0.0 {
+            count as f64 / s.elapsed_s
+        } else {
+            0.0
+        }
+    };
+    line.push_str(&format!(
+        " | this process: {} episodes, {:.0} steps/s, {:.1} episodes/s | elapsed {} | eta {}",
+        s.episodes,
+        per_s(s.env_steps),
+        per_s(s.episodes),
+        format_duration(s.elapsed_s),
+        s.eta_s.map_or_else(|| "-".to_owned(), format_duration)
+    ));
+    line
+}
+
+/// A duration as its two largest units: `45s`, `12m05s`, `3h07m`, `2d04h`.
+pub fn format_duration(seconds: f64) -> String {
+    if !seconds.is_finite() || seconds < 0.0 {
+        return "-".to_owned();
+    }
+    let total = seconds.round() as u64;
+    let (d, h, m, s) = (
+        total / 86_400,
+        total / 3_600 % 24,
+        total / 60 % 60,
+        total % 60,
+    );
+    if d > 0 {
+        format!("{d}d{h:02}h")
+    } else if h > 0 {
+        format!("{h}h{m:02}m")
+    } else if m > 0 {
+        format!("{m}m{s:02}s")
+    } else {
+        format!("{s}s")
+    }
+}
+
+#[derive(Debug, Clone)]
+struct RunState {
+    plan: RunPlan,
+    running: bool,
+    finished: bool,
+    failed: bool,
+    /// Position in the budget (restored units included) and what was restored.
+    units: u64,
+    restored_units: u64,
+    episodes: u64,
+    restored_episodes: u64,
+    env_steps: u64,
+    restored_env_steps: u64,
+    /// This process's seconds on the run, as of its last report.
+    seconds: f64,
+}
+
+/// The state of every run of one invocation; pure bookkeeping, no clock.
+#[derive(Debug)]
+pub struct Tracker {
+    runs: Vec<RunState>,
+    finished_before: usize,
+    jobs: usize,
+    single: bool,
+}
+
+impl Tracker {
+    /// `plans` are the runs this process is to train; `finished_before` more runs of the invocation were already
+    /// done. `single` shows the one run's budget on the line (`train`).
+    pub fn new(plans: Vec<RunPlan>, finished_before: usize, jobs: usize, single: bool) -> Tracker {
+        Tracker {
+            runs: plans
+                .into_iter()
+                .map(|plan| RunState {
+                    plan,
+                    running: false,
+                    finished: false,
+                    failed: false,
+                    units: 0,
+                    restored_units: 0,
+                    episodes: 0,
+                    restored_episodes: 0,
+                    env_steps: 0,
+                    restored_env_steps: 0,
+                    seconds: 0.0,
+                })
+                .collect(),
+            finished_before,
+            jobs: jobs.max(1),
+            single,
+        }
+    }
+
+    /// Run `index` has started.
+    pub fn start(&mut self, index: usize) {
+        if let Some(run) = self.runs.get_mut(index) {
+            run.running = true;
+        }
+    }
+
+    /// A report of `agents::run::train` for run `index`.
+    pub fn update(&mut self, index: usize, p: &agents::run::Progress) {
+        let Some(run) = self.runs.get_mut(index) else {
+            return;
+        };
+        let (units, restored_units) = match run.plan.unit {
+            BudgetUnit::Episodes => (p.episodes, p.restored_episodes),
+            BudgetUnit::EnvSteps => (p.env_steps, p.restored_env_steps),
+        };
+        run.running = true;
+        run.units = units;
+        run.restored_units = restored_units;
+        run.episodes = p.episodes;
+        run.restored_episodes = p.restored_episodes;
+        run.env_steps = p.env_steps;
+        run.restored_env_steps = p.restored_env_steps;
+        run.seconds = p.elapsed_s;
+    }
+
+    /// Run `index` ended after `seconds` in this process; a failed run is not retried by this process.
+    pub fn finish(&mut self, index: usize, ok: bool, seconds: f64) {
+        let Some(run) = self.runs.get_mut(index) else {
+            return;
+        };
+        run.running = false;
+        if ok {
+            run.finished = true;
+            // A baseline reports nothing while it runs: its whole budget is this process's work.
+            if run.units == 0 && run.restored_units == 0 {
+                run.units = run.plan.budget;
+                run.seconds = seconds;
+            }
+        } else {
+            run.failed = true;
+        }
+    }
+
+    /// The line's content `elapsed_s` seconds after the process started.
+    pub fn snapshot(&self, elapsed_s: f64) -> Snapshot {
+        let mut work = Vec::new();
+        let mut pending = Vec::new();
+        for run in &self.runs {
+            let done_here = run.units.saturating_sub(run.restored_units);
+            if done_here > 0 && run.seconds > 0.0 {
+                work.push(Work {
+                    class: run.plan.class(),
+                    prior_per_unit: run.plan.prior_per_unit(),
+                    units: done_here as f64,
+                    seconds: run.seconds,
+                });
+            }
+            if !run.finished && !run.failed {
+                pending.push(Pending {
+                    class: run.plan.class(),
+                    prior_per_unit: run.plan.prior_per_unit(),
+                    units: run.plan.budget.saturating_sub(run.units) as f64,
+                });
+            }
+        }
+        let budget = match (self.single, self.runs.first()) {
+            (true, Some(run)) => Some(Budget {
+                done: run.units,
+                total: run.plan.budget,
+                unit: unit_name(run.plan.unit),
+            }),
+            _ => None,
+        };
+        Snapshot {
+            elapsed_s,
+            runs_total: self.finished_before + self.runs.len(),
+            runs_done: self.finished_before + self.runs.iter().filter(|r| r.finished).count(),
+            runs_running: self.runs.iter().filter(|r| r.running).count(),
+            runs_failed: self.runs.iter().filter(|r| r.failed).count(),
+            episodes: self
+                .runs
+                .iter()
+                .map(|r| r.episodes.saturating_sub(r.restored_episodes))
+                .sum(),
+            env_steps: self
+                .runs
+                .iter()
+                .map(|r| r.env_steps.saturating_sub(r.restored_env_steps))
+                .sum(),
+            budget,
+            eta_s: eta_seconds(&pending, &work, self.jobs),
+        }
+    }
+
+    /// One run's rate for its bar: this process's env steps per second on it.
+    fn run_steps_per_s(&self, index: usize) -> Option<f64> {
+        let run = self.runs.get(index)?;
+        (run.seconds > 0.0)
+            .then(|| run.env_steps.saturating_sub(run.restored_env_steps) as f64 / run.seconds)
+    }
+}
+
+/// How progress is shown.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Style {
+    /// Nothing (`train --quiet`).
+    Hidden,
+    /// Live bars on a terminal.
+    Bars,
+    /// A line every `Duration` on stderr.
+    Lines(Duration),
+}
+
+impl Style {
+    /// Bars when stderr is a terminal (and `CI` is unset, as on CI a terminal may be emulated), lines otherwise.
+    pub fn detect(quiet: bool, every: Duration) -> Style {
+        if quiet {
+            Style::Hidden
+        } else if std::io::stderr().is_terminal() && std::env::var_os("CI").is_none() {
+            Style::Bars
+        } else {
+            Style::Lines(every)
+        }
+    }
+}
+
+/// Writes a line every interval from its own thread until stopped, so that lines keep coming while an update or an
+/// evaluation takes longer than the interval.
+#[derive(Debug)]
+struct Reporter {
+    stop: Arc<(Mutex<bool>, Condvar)>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl Reporter {
+    fn spawn(tracker: Arc<Mutex<Tracker>>, started: Instant, every: Duration) -> Reporter {
+        let stop = Arc::new((Mutex::new(false), Condvar::new()));
+        let thread = {
+            let stop = Arc::clone(&stop);
+            std::thread::Builder::new()
+                .name("progress".into())
+                .spawn(move || {
+                    let (flag, wake) = &*stop;
+                    let mut stopped = flag.lock().unwrap_or_else(|e| e.into_inner());
+                    loop {
+                        let (guard, _) = wake
+                            .wait_timeout_while(stopped, every, |stopped| !*stopped)
+                            .unwrap_or_else(|e| e.into_inner());
+                        stopped = guard;
+                        if *stopped {
+                            return;
+                        }
+                        let line = format_line(
+                            &lock(&tracker).snapshot(started.elapsed().as_secs_f64()),
+                        );
+                        eprintln!("{line}");
+                    }
+                })
+                .ok()
+        };
+        Reporter { stop, thread }
+    }
+
+    fn stop(&mut self) {
+        let (flag, wake) = &*self.stop;
+        *flag.lock().unwrap_or_else(|e| e.into_inner()) = true;
+        wake.notify_all();
+        if let Some(thread) = self.thread.take() {
+            let _ = thread.join();
+        }
+    }
+}
+
+impl Drop for Reporter {
+    fn drop(&mut self) {
+        self.stop();
+    }
+}
+
+fn lock(tracker: &Mutex<Tracker>) -> MutexGuard<'_, Tracker> {
+    // A panicking worker must not silence the others' progress.
+    tracker.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Progress of one invocation: a [`Tracker`] and its view (bars, lines or nothing).
+#[derive(Debug)]
+pub struct Monitor {
+    tracker: Arc<Mutex<Tracker>>,
+    started: Instant,
+    style: Style,
+    multi: MultiProgress,
+    overall: Option<ProgressBar>,
+    reporter: Option<Reporter>,
+}
+
+impl Monitor {
+    /// Starts showing the progress of `plans` (see [`Tracker::new`]).
+    pub fn new(
+        style: Style,
+        plans: Vec<RunPlan>,
+        finished_before: usize,
+        jobs: usize,
+        single: bool,
+    ) -> Monitor {
+        let started = Instant::now();
+        let total = plans.len() as u64;
+        let tracker = Arc::new(Mutex::new(Tracker::new(
+            plans,
+            finished_before,
+            jobs,
+            single,
+        )));
+        let multi = MultiProgress::new();
+        let mut overall = None;
+        let mut reporter = None;
+        match style {
+            Style::Bars => {
+                if !single {
+                    let bar = multi.add(ProgressBar::new(total));
+                    bar.set_style(bar_style("{prefix:>24} [{bar:30}] {pos}/{len} runs, {msg}"));
+                    bar.set_prefix("overall");
+                    bar.enable_steady_tick(Duration::from_millis(500));
+                    overall = Some(bar);
+                }
+            }
+            Style::Lines(every) => {
+                multi.set_draw_target(ProgressDrawTarget::hidden());
+                reporter = Some(Reporter::spawn(Arc::clone(&tracker), started, every));
+            }
+            Style::Hidden => multi.set_draw_target(ProgressDrawTarget::hidden()),
+        }
+        Monitor {
+            tracker,
+            started,
+            style,
+            multi,
+            overall,
+            reporter,
+        }
+    }
+
+    /// Run `index` of the plans starts; its handle takes its reports.
+    pub fn start(&self, index: usize) -> RunMonitor<'_> {
+        lock(&self.tracker).start(index);
+        let (label, budget, unit) = {
+            let tracker = lock(&self.tracker);
+            tracker.runs.get(index).map_or_else(
+                || (String::new(), 0, "episodes"),
+                |r| (r.plan.label.clone(), r.plan.budget, unit_name(r.plan.unit)),
+            )
+        };
+        let bar = (self.style == Style::Bars).then(|| {
+            let bar = match &self.overall {
+                Some(overall) => self.multi.insert_before(overall, ProgressBar::new(budget)),
+                None => self.multi.add(ProgressBar::new(budget)),
+            };
+            if self.overall.is_some() {
+                bar.set_style(bar_style(&format!(
+                    "{{prefix:>24}} [{{bar:30}}] {{pos}}/{{len}} {unit} {{msg}}"
+                )));
+                bar.set_prefix(label);
+            } else {
+                bar.set_style(bar_style(&format!(
+                    "{{elapsed_precise}} [{{bar:40}}] {{pos}}/{{len}} {unit} {{msg}}"
+                )));
+                bar.enable_steady_tick(Duration::from_millis(500));
+            }
+            bar
+        });
+        RunMonitor {
+            monitor: self,
+            index,
+            bar,
+            started: Instant::now(),
+        }
+    }
+
+    /// Prints a message above the bars (or as a line).
+    pub fn println(&self, message: &str) {
+        match &self.overall {
+            Some(bar) => bar.println(message),
+            None => eprintln!("{message}"),
+        }
+    }
+
+    /// Stops the view; in line mode writes a last line, so that even a short invocation leaves one in the log.
+    pub fn finish(mut self) {
+        if let Some(mut reporter) = self.reporter.take() {
+            reporter.stop();
+            eprintln!("{}", format_line(&self.snapshot()));
+        }
+        if let Some(bar) = &self.overall {
+            bar.finish();
+        }
+    }
+
+    fn snapshot(&self) -> Snapshot {
+        lock(&self.tracker).snapshot(self.started.elapsed().as_secs_f64())
+    }
+
+    fn refresh_overall(&self) {
+        if let Some(bar) = &self.overall {
+            let s = self.snapshot();
+            bar.set_position(s.runs_done.saturating_sub(lock(&self.tracker).finished_before) as u64);
+            bar.set_message(overall_message(&s));
+        }
+    }
+}
+
+fn overall_message(s: &Snapshot) -> String {
+    format!(
+        "{} episodes this process, elapsed {}, eta {}",
+        s.episodes,
+        format_duration(s.elapsed_s),
+        s.eta_s.map_or_else(|| "-".to_owned(), format_duration)
+    )
+}
+
+fn bar_style(template: &str) -> ProgressStyle {
+    ProgressStyle::with_template(template)
+        .unwrap_or_else(|_| ProgressStyle::default_bar())
+        .progress_chars("=> ")
+}
+
+/// One run's progress handle.
+#[derive(Debug)]
+pub struct RunMonitor<'a> {
+    monitor: &'a Monitor,
+    index: usize,
+    bar: Option<ProgressBar>,
+    started: Instant,
+}
+
+impl RunMonitor<'_> {
+    /// Takes one report of `agents::run::train`.
+    pub fn update(&self, p: &agents::run::Progress) {
+        lock(&self.monitor.tracker).update(self.index, p);
+        if let Some(bar) = &self.bar {
+            let (unit, rate, snapshot) = {
+                let tracker = lock(&self.monitor.tracker);
+                (
+                    tracker.runs.get(self.index).map(|r| r.plan.unit),
+                    tracker.run_steps_per_s(self.index),
+                    tracker.snapshot(self.monitor.started.elapsed().as_secs_f64()),
+                )
+            };
+            bar.set_position(match unit {
+                Some(BudgetUnit::EnvSteps) => p.env_steps,
+                _ => p.episodes,
+            });
+            let rate = rate.map_or_else(|| "-".to_owned(), |r| format!("{r:.0}"));
+            let mut message = format!("{rate} steps/s");
+            if self.monitor.overall.is_none() {
+                let last = p
+                    .last_return
+                    .map_or_else(|| "-".to_owned(), |r| format!("{r:.1}"));
+                message.push_str(&format!(
+                    ", eta {}, update {}, last return {last}",
+                    snapshot
+                        .eta_s
+                        .map_or_else(|| "-".to_owned(), format_duration),
+                    p.updates
+                ));
+            }
+            bar.set_message(message);
+            self.monitor.refresh_overall();
+        }
+    }
+
+    /// The run ended (`ok`: finished; otherwise failed).
+    pub fn finish(self, ok: bool) {
+        lock(&self.monitor.tracker).finish(self.index, ok, self.started.elapsed().as_secs_f64());
+        if let Some(bar) = &self.bar {
+            bar.finish_and_clear();
+            self.monitor.multi.remove(bar);
+        }
+        self.monitor.refresh_overall();
+    }
+}
+
+/// The command that resumes this invocation: `cargo xtask ARGS` when cargo started it, the binary's path otherwise
+/// (as inside a Slurm job), with each argument quoted for a POSIX shell.
+pub fn resume_command() -> String {
+    let args: Vec<String> = std::env::args_os()
+        .skip(1)
+        .map(|a| crate::slurm::shell_quote(&a.to_string_lossy()))
+        .collect();
+    // `cargo run` (the `xtask` alias) sets CARGO and the package's name in the environment of what it runs.
+    let via_cargo = std::env::var_os("CARGO").is_some()
+        && std::env::var("CARGO_PKG_NAME").is_ok_and(|name| name == "xtask");
+    let program = if via_cargo {
+        "cargo xtask".to_owned()
+    } else {
+        let exe = std::env::current_exe()
+            .map(|p| p.to_string_lossy().into_owned())
+            .unwrap_or_else(|_| "xtask".to_owned());
+        crate::slurm::shell_quote(&exe)
+    };
+    format!("{program} {}", args.join(" "))
+}
+
+/// The environment variable through which a job script adds its own way of resuming (e.g. the `sbatch` command
+/// that resubmits this array task) to the interrupt message.
+pub const RESUME_HINT_VAR: &str = "XTASK_RESUME_HINT";
+
+/// On SIGINT or SIGTERM, prints how to resume and exits with 128 + the signal's number. A second signal while the
+/// message is written ends the process at once, as the default action would have.
+pub fn exit_on_interrupt_with_resume_hint() -> anyhow::Result<()> {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let command = resume_command();
+    let cwd = std::env::current_dir()
+        .map(|d| d.to_string_lossy().into_owned())
+        .unwrap_or_else(|_| ".".to_owned());
+    let extra = std::env::var(RESUME_HINT_VAR).ok();
+    let again = Arc::new(AtomicBool::new(false));
+    for signal in [SIGINT, SIGTERM] {
+        // Registered first, so it sees the flag as the previous signal left it.
+        signal_hook::flag::register_conditional_shutdown(signal, 128 + signal, Arc::clone(&again))
+            .context("installing the interrupt handler")?;
+        signal_hook::flag::register(signal, Arc::clone(&again))
+            .context("installing the interrupt handler")?;
+    }
+    let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])
+        .context("installing the interrupt handler")?;
+    std::thread::Builder::new()
+        .name("interrupt".into())
+        .spawn(move || {
+            if let Some(signal) = signals.forever().next() {
+                eprintln!("{}", interrupt_message(signal, &cwd, &command, extra.as_deref()));
+                std::process::exit(128 + signal);
+            }
+        })
+        .context("starting the interrupt handler")?;
+    Ok(())
+}
+
+/// The message printed on an interrupt.
+pub fn interrupt_message(signal: i32, cwd: &str, command: &str, extra: Option<&str>) -> String {
+    let name = match signal {
+        signal_hook::consts::SIGINT => "SIGINT".to_owned(),
+        signal_hook::consts::SIGTERM => "SIGTERM".to_owned(),
+        other => format!("signal {other}"),
+    };
+    let mut text = format!(
+        "interrupted by {name}: finished runs are saved, unfinished ones resume from their last checkpoint.\n\
+         resume with (in {cwd}):\n    {command}"
+    );
+    if let Some(extra) = extra.filter(|e| !e.trim().is_empty()) {
+        text.push_str(&format!("\nor: {extra}"));
+    }
+    text
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn report(episodes: u64, env_steps: u64, restored: (u64, u64), elapsed_s: f64) -> agents::run::Progress {
+        agents::run::Progress {
+            updates: 1,
+            episodes,
+            env_steps,
+            fraction: 0.0,
+            last_return: None,
+            elapsed_s,
+            restored_episodes: restored.0,
+            restored_env_steps: restored.1,
+        }
+    }
+
+    fn plan(task: &str, unit: BudgetUnit, budget: u64) -> RunPlan {
+        RunPlan {
+            label: task.to_owned(),
+            task: task.to_owned(),
+            unit,
+            budget,
+            episode_cap: 120,
+            learner: true,
+        }
+    }
+
+    #[test]
+    fn durations_keep_their_two_largest_units() {
+        assert_eq!(format_duration(0.0), "0s");
+        assert_eq!(format_duration(44.6), "45s");
+        assert_eq!(format_duration(725.0), "12m05s");
+        assert_eq!(format_duration(3.0 * 3600.0 + 7.0 * 60.0 + 59.0), "3h07m");
+        assert_eq!(format_duration(2.0 * 86_400.0 + 4.0 * 3600.0), "2d04h");
+        assert_eq!(format_duration(f64::NAN), "-");
+    }
+
+    #[test]
+    fn the_line_says_runs_work_rates_and_eta() {
+        let line = format_line(&Snapshot {
+            elapsed_s: 3725.0,
+            runs_total: 32,
+            runs_done: 3,
+            runs_running: 2,
+            runs_failed: 1,
+            episodes: 41_230,
+            env_steps: 8_605_750,
+            budget: None,
+            eta_s: Some(18_720.0),
+        });
+        // 8,605,750 / 3,725 = 2,310.27 steps/s; 41,230 / 3,725 = 11.07 episodes/s; 18,720 s = 5 h 12 min.
+        assert_eq!(
+            line,
+            "progress: runs 3/32 done, 2 running, 1 failed | this process: 41230 episodes, 2310 steps/s, \
+             11.1 episodes/s | elapsed 1h02m | eta 5h12m"
+        );
+        let line = format_line(&Snapshot {
+            elapsed_s: 0.0,
+            runs_total: 1,
+            runs_done: 0,
+            runs_running: 1,
+            runs_failed: 0,
+            episodes: 0,
+            env_steps: 0,
+            budget: Some(Budget {
+                done: 800,
+                total: 10_000,
+                unit: "episodes",
+            }),
+            eta_s: None,
+        });
+        assert_eq!(
+            line,
+            "progress: runs 0/1 done, 1 running | 800/10000 episodes | this process: 0 episodes, 0 steps/s, \
+             0.0 episodes/s | elapsed 0s | eta -"
+        );
+    }
+
+    #[test]
+    fn eta_weighs_runs_by_cost_and_spreads_them_over_the_jobs() {
+        // Hopper measured at 50 s for 100 units (0.5 s/unit) against a prior of 2 per unit: scale 50 / 200 = 0.25.
+        let work = [Work {
+            class: "hopper".into(),
+            prior_per_unit: 2.0,
+            units: 100.0,
+            seconds: 50.0,
+        }];
+        let pending = [
+            // Measured class: 200 units × 0.5 s = 100 s.
+            Pending {
+                class: "hopper".into(),
+                prior_per_unit: 2.0,
+                units: 200.0,
+            },
+            // Unmeasured class: 100 units × prior 8 × scale 0.25 = 200 s.
+            Pending {
+                class: "humanoid".into(),
+                prior_per_unit: 8.0,
+                units: 100.0,
+            },
+        ];
+        assert_eq!(eta_seconds(&pending, &work, 1), Some(300.0));
+        // Two jobs: 300 / 2 = 150 s, but the Humanoid run alone takes 200 s.
+        assert_eq!(eta_seconds(&pending, &work, 2), Some(200.0));
+        // Four cheap runs of 100 s each on two jobs: 200 s.
+        let cheap = vec![pending[0].clone(); 4];
+        assert_eq!(eta_seconds(&cheap, &work, 2), Some(200.0));
+        // Nothing measured yet: no ETA; nothing left: zero.
+        assert_eq!(eta_seconds(&pending, &[], 2), None);
+        assert_eq!(eta_seconds(&[], &[], 2), Some(0.0));
+    }
+
+    #[test]
+    fn eta_of_a_grid_follows_task_costs_not_run_counts() {
+        // The default grid runs the cheap tasks first. After one Swimmer run of 1,000 episodes has taken 100 s, one
+        // Swimmer and one Humanoid run of 1,000 episodes each remain. By count that is 2 × 100 s; by cost the
+        // Humanoid run weighs prior(humanoid) / prior(swimmer) times as much.
+        let mut tracker = Tracker::new(
+            vec![
+                plan("swimmer", BudgetUnit::Episodes, 1000),
+                plan("swimmer", BudgetUnit::Episodes, 1000),
+                plan("humanoid", BudgetUnit::Episodes, 1000),
+            ],
+            0,
+            1,
+            false,
+        );
+        tracker.start(0);
+        tracker.update(0, &report(1000, 120_000, (0, 0), 100.0));
+        tracker.finish(0, true, 100.0);
+        let swimmer = prior_us_per_step("swimmer", true);
+        let humanoid = prior_us_per_step("humanoid", true);
+        // 1e6/19,304 + 121 − 3 × 285 / 365 = 51.80 + 118.66; 1e6/1,171 + 406 = 853.97 + 406.
+        assert!((swimmer - 170.46).abs() < 0.01, "{swimmer}");
+        assert!((humanoid - 1259.97).abs() < 0.01, "{humanoid}");
+        let expected = 100.0 + 100.0 * humanoid / swimmer;
+        let eta = tracker.snapshot(100.0).eta_s.expect("measured");
+        assert!((eta - expected).abs() < 1e-9, "{eta} vs {expected}");
+        assert!(eta > 800.0, "{eta}");
+    }
+
+    #[test]
+    fn a_resumed_run_counts_only_this_process_s_work() {
+        // The issue's case: 8,000 episodes restored, 150 trained in this process's first second. The rate is 150
+        // episodes/s, not 8,150, and the ETA is (10,000 − 8,150) / 150 s.
+        let mut tracker = Tracker::new(vec![plan("hopper", BudgetUnit::Episodes, 10_000)], 0, 1, true);
+        tracker.start(0);
+        tracker.update(0, &report(8_150, 978_000, (8_000, 960_000), 1.0));
+        let snapshot = tracker.snapshot(1.0);
+        assert_eq!(snapshot.episodes, 150);
+        assert_eq!(snapshot.env_steps, 18_000);
+        let eta = snapshot.eta_s.expect("measured");
+        assert!((eta - 1_850.0 / 150.0).abs() < 1e-9, "{eta}");
+        let line = format_line(&snapshot);
+        assert!(line.contains("8150/10000 episodes"), "{line}");
+        assert!(line.contains("150 episodes, 18000 steps/s, 150.0 episodes/s"), "{line}");
+    }
+
+    #[test]
+    fn a_baseline_counts_its_whole_budget_when_it_ends() {
+        let mut tracker = Tracker::new(
+            vec![
+                RunPlan {
+                    learner: false,
+                    ..plan("hopper", BudgetUnit::Episodes, 100)
+                },
+                plan("hopper", BudgetUnit::Episodes, 100),
+            ],
+            5,
+            1,
+            false,
+        );
+        tracker.start(0);
+        tracker.finish(0, true, 2.0);
+        let snapshot = tracker.snapshot(2.0);
+        assert_eq!((snapshot.runs_done, snapshot.runs_total), (6, 7));
+        // Baseline: 100 episodes × prior(hopper, no learner) took 2 s; the trained run's prior is larger by the
+        // learner's share per step.
+        let ratio = prior_us_per_step("hopper", true) / prior_us_per_step("hopper", false);
+        let eta = snapshot.eta_s.expect("measured");
+        assert!((eta - 2.0 * ratio).abs() < 1e-9, "{eta}");
+    }
+
+    #[test]
+    fn intervals_are_checked() {
+        assert_eq!(parse_interval("30"), Ok(Duration::from_secs(30)));
+        assert_eq!(parse_interval("0.5"), Ok(Duration::from_millis(500)));
+        for bad in ["0", "-1", "nan", "inf", "soon", ""] {
+            let error = parse_interval(bad).unwrap_err();
+            assert!(error.contains(&format!("`{bad}`")), "{bad}: {error}");
+        }
+    }
+
+    #[test]
+    fn the_interrupt_message_names_the_command_and_the_folder() {
+        let text = interrupt_message(
+            signal_hook::consts::SIGTERM,
+            "/work/repo",
+            "cargo xtask reproduce --tasks hopper",
+            Some("sbatch --array=3 /work/repo/reproduce.slurm"),
+        );
+        assert_eq!(
+            text,
+            "interrupted by SIGTERM: finished runs are saved, unfinished ones resume from their last checkpoint.\n\
+             resume with (in /work/repo):\n    cargo xtask reproduce --tasks hopper\n\
+             or: sbatch --array=3 /work/repo/reproduce.slurm"
+        );
+    }
+}
