@@ -471,9 +471,8 @@ impl Reporter {
                         if *stopped {
                             return;
                         }
-                        let line = format_line(
-                            &lock(&tracker).snapshot(started.elapsed().as_secs_f64()),
-                        );
+                        let line =
+                            format_line(&lock(&tracker).snapshot(started.elapsed().as_secs_f64()));
                         eprintln!("{line}");
                     }
                 })
@@ -622,7 +621,10 @@ impl Monitor {
     fn refresh_overall(&self) {
         if let Some(bar) = &self.overall {
             let s = self.snapshot();
-            bar.set_position(s.runs_done.saturating_sub(lock(&self.tracker).finished_before) as u64);
+            bar.set_position(
+                s.runs_done
+                    .saturating_sub(lock(&self.tracker).finished_before) as u64,
+            );
             bar.set_message(overall_message(&s));
         }
     }
@@ -747,7 +749,10 @@ pub fn exit_on_interrupt_with_resume_hint() -> anyhow::Result<()> {
         .name("interrupt".into())
         .spawn(move || {
             if let Some(signal) = signals.forever().next() {
-                eprintln!("{}", interrupt_message(signal, &cwd, &command, extra.as_deref()));
+                eprintln!(
+                    "{}",
+                    interrupt_message(signal, &cwd, &command, extra.as_deref())
+                );
                 std::process::exit(128 + signal);
             }
         })
@@ -776,7 +781,12 @@ pub fn interrupt_message(signal: i32, cwd: &str, command: &str, extra: Option<&s
 mod tests {
     use super::*;
 
-    fn report(episodes: u64, env_steps: u64, restored: (u64, u64), elapsed_s: f64) -> agents::run::Progress {
+    fn report(
+        episodes: u64,
+        env_steps: u64,
+        restored: (u64, u64),
+        elapsed_s: f64,
+    ) -> agents::run::Progress {
         agents::run::Progress {
             updates: 1,
             episodes,
@@ -918,7 +928,12 @@ mod tests {
     fn a_resumed_run_counts_only_this_process_s_work() {
         // The case: 8,000 episodes restored, 150 trained in this process's first second. The rate is 150
         // episodes/s, not 8,150, and the ETA is (10,000 − 8,150) / 150 s.
-        let mut tracker = Tracker::new(vec![plan("hopper", BudgetUnit::Episodes, 10_000)], 0, 1, true);
+        let mut tracker = Tracker::new(
+            vec![plan("hopper", BudgetUnit::Episodes, 10_000)],
+            0,
+            1,
+            true,
+        );
         tracker.start(0);
         tracker.update(0, &report(8_150, 978_000, (8_000, 960_000), 1.0));
         let snapshot = tracker.snapshot(1.0);
@@ -928,7 +943,10 @@ mod tests {
         assert!((eta - 1_850.0 / 150.0).abs() < 1e-9, "{eta}");
         let line = format_line(&snapshot);
         assert!(line.contains("8150/10000 episodes"), "{line}");
-        assert!(line.contains("150 episodes, 18000 steps/s, 150.0 episodes/s"), "{line}");
+        assert!(
+            line.contains("150 episodes, 18000 steps/s, 150.0 episodes/s"),
+            "{line}"
+        );
     }
 
     #[test]

@@ -187,13 +187,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
         .max(1);
     let finished_before = runs.len() - pending.len();
-    let failures = run_pool(
-        &plan,
-        pending,
-        finished_before,
-        jobs,
-        args.progress_every,
-    )?;
+    let failures = run_pool(&plan, pending, finished_before, jobs, args.progress_every)?;
 
     if !args.no_report {
         let profile_root = plan.results.join(&plan.profile);

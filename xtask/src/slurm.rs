@@ -54,11 +54,17 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         args.shards
     );
     println!("slurm: submit with `sbatch {}`", args.out.display());
-    println!("slurm: when the array is done, build the report (in {}):", workdir.display());
+    println!(
+        "slurm: when the array is done, build the report (in {}):",
+        workdir.display()
+    );
     println!("    {report}");
     println!(
         "slurm: or as a dependent job: sbatch --dependency=afterok:<array job id> --wrap {}",
-        shell_quote(&format!("cd {} && {report}", shell_quote(&workdir.to_string_lossy())))
+        shell_quote(&format!(
+            "cd {} && {report}",
+            shell_quote(&workdir.to_string_lossy())
+        ))
     );
     Ok(())
 }
@@ -257,7 +263,15 @@ mod tests {
         let message = render(
             &args(
                 2,
-                &["--tasks", "pendulum", "--algos", "ppo-kl", "--seeds", "0", "--no-baselines"],
+                &[
+                    "--tasks",
+                    "pendulum",
+                    "--algos",
+                    "ppo-kl",
+                    "--seeds",
+                    "0",
+                    "--no-baselines",
+                ],
             ),
             Path::new("x"),
             Path::new("/w"),
@@ -270,7 +284,16 @@ mod tests {
     #[test]
     fn the_report_hint_uses_the_results_folder_it_was_given() {
         let text = render(
-            &args(2, &["--quick", "--tasks", "pendulum", "--results", "/scratch/my results"]),
+            &args(
+                2,
+                &[
+                    "--quick",
+                    "--tasks",
+                    "pendulum",
+                    "--results",
+                    "/scratch/my results",
+                ],
+            ),
             Path::new("/w/xtask"),
             Path::new("/w"),
         )

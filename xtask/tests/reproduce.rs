@@ -103,6 +103,12 @@ fn tiny_grid_reports_skips_and_shards() {
         stdout.contains("12 runs, 0 finished, 12 to run"),
         "{stdout}"
     );
+    // Without a terminal the progress goes to stderr as lines; the last one is written as the pool ends.
+    let stderr = String::from_utf8_lossy(&first.stderr);
+    assert!(
+        stderr.contains("progress: runs 12/12 done | this process: 24 episodes,"),
+        "{stderr}"
+    );
 
     let report = results.join("paper/report");
     for file in [
