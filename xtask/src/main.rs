@@ -1,7 +1,9 @@
 //! `cargo xtask <task>`: the project's tasks, one module each.
 //!
 //! `anyhow` is used here and only here: this is the binary edge, where typed
-//! library errors are turned into messages for a person.
+//! library errors are turned into messages for a person. `signal-hook` receives
+//! SIGINT/SIGTERM on a thread of its own (`progress.rs`), so an interrupt can say how
+//! to resume without any unsafe code of ours.
 
 use clap::{Parser, Subcommand};
 
