@@ -727,8 +727,20 @@ pub fn resume_command() -> String {
 pub const RESUME_HINT_VAR: &str = "XTASK_RESUME_HINT";
 
 /// On SIGINT or SIGTERM, prints how to resume and exits with 128 + the signal's number. A second signal while the
-/// message is written ends the process at once, as the default action would have.
+/// message is written ends the process at once, as the default action would have. Installed once per process
+/// (`ablation` runs several grids in one process, and the command that resumes them is the same).
 pub fn exit_on_interrupt_with_resume_hint() -> anyhow::Result<()> {
+    static INSTALLED: std::sync::Mutex<bool> = std::sync::Mutex::new(false);
+    let mut installed = INSTALLED.lock().unwrap_or_else(|e| e.into_inner());
+    if *installed {
+        return Ok(());
+    }
+    install_interrupt_handler()?;
+    *installed = true;
+    Ok(())
+}
+
+fn install_interrupt_handler() -> anyhow::Result<()> {
     use signal_hook::consts::{SIGINT, SIGTERM};
     let command = resume_command();
     let cwd = std::env::current_dir()
