@@ -28,13 +28,15 @@ fn parse_line(line: &str) -> Option<(u64, u64)> {
     Some((done, episodes))
 }
 
-/// Reads stderr until a progress line satisfies `wanted`; every line read is appended to `log`.
+/// Reads stderr until a progress line satisfies `wanted`; every line read is appended to `log`. Gives up after
+/// 5,000 lines (minutes at one line per 0.05 s), so that a line format that never matches fails instead of waiting
+/// for the million-episode budget.
 fn read_until(
     stderr: &mut BufReader<ChildStderr>,
     log: &mut String,
     wanted: impl Fn((u64, u64)) -> bool,
 ) -> (u64, u64) {
-    loop {
+    for _ in 0..5_000 {
         let mut line = String::new();
         let n = stderr.read_line(&mut line).expect("readable stderr");
         assert!(
@@ -48,15 +50,30 @@ fn read_until(
             return fields;
         }
     }
+    let tail: Vec<&str> = log.lines().rev().take(5).collect();
+    panic!("no matching progress line in 5,000 lines; the last ones:\n{tail:#?}");
 }
 
-/// Sends SIGINT to `child` (through kill(1): the tests use no unsafe code) and returns its stderr's remaining text
-/// and exit code.
+/// Kills the child if the test fails before interrupting it, so no trainer outlives the test.
+struct Running(Option<Child>);
+
+impl Drop for Running {
+    fn drop(&mut self) {
+        if let Some(child) = &mut self.0 {
+            let _ = child.kill();
+            let _ = child.wait();
+        }
+    }
+}
+
+/// Sends SIGINT to the child (through kill(1): the tests use no unsafe code), appends the rest of its stderr to
+/// `log` and returns its exit code.
 fn interrupt(
-    mut child: Child,
+    mut running: Running,
     mut stderr: BufReader<ChildStderr>,
     log: &mut String,
 ) -> Option<i32> {
+    let mut child = running.0.take().expect("a running child");
     let status = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()
@@ -68,7 +85,7 @@ fn interrupt(
     child.wait().expect("child ends").code()
 }
 
-fn spawn(command: &mut Command) -> (Child, BufReader<ChildStderr>) {
+fn spawn(command: &mut Command) -> (Running, BufReader<ChildStderr>) {
     let mut child = command
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
@@ -76,7 +93,7 @@ fn spawn(command: &mut Command) -> (Child, BufReader<ChildStderr>) {
         .spawn()
         .expect("xtask starts");
     let stderr = BufReader::new(child.stderr.take().expect("piped stderr"));
-    (child, stderr)
+    (Running(Some(child)), stderr)
 }
 
 /// The command printed after "resume with (in DIR):", and DIR.
@@ -120,7 +137,13 @@ fn train_without_a_terminal_logs_progress_and_resumes_from_the_printed_command()
     assert_eq!(done, this, "a fresh run restores nothing:\n{log}");
     let mut child = child;
     assert!(
-        child.try_wait().expect("status").is_none(),
+        child
+            .0
+            .as_mut()
+            .expect("a running child")
+            .try_wait()
+            .expect("status")
+            .is_none(),
         "the process ended before its progress line was read:\n{log}"
     );
     let code = interrupt(child, stderr, &mut log);
