@@ -33,6 +33,7 @@ pub mod policy;
 pub mod profile;
 pub mod record;
 pub mod run;
+pub mod run_record;
 pub mod trainer;
 
 pub use error::{AgentError, Result};

@@ -283,6 +283,11 @@ pub struct RunInfo {
 }
 
 /// `eval.json` (run-format contract).
+///
+/// The top-level fields are the evaluation in the profile's Table-3 mode (`eval.deterministic`), exactly as before
+/// evaluation in both modes existed, so older readers and older files keep working. `other_mode` holds the same
+/// test episodes (same environment reset stream) in the other mode; files written before it existed lack it, and
+/// `cargo xtask record` fills it in from the final checkpoint.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct EvalResult {
     /// Number of test episodes.
@@ -295,7 +300,18 @@ pub struct EvalResult {
     pub std: f64,
     /// Every episode's return.
     pub returns: Vec<f64>,
+    /// Share of the action components, over every step of every test episode, at an action bound (within
+    /// [`SATURATION_TOLERANCE`] of the range, or beyond it before clipping). Absent in older files and baselines.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub saturated: Option<f64>,
+    /// The evaluation in the other mode (its own `other_mode` is always absent).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub other_mode: Option<Box<EvalResult>>,
 }
+
+/// An action component within this fraction of its range `high − low` of a bound counts as saturated. 10⁻³ is far
+/// below any exploration noise the profiles use (σ ≥ 10⁻³ of a range of 2) and above `tanh`'s rounding to ±1 in f64.
+pub const SATURATION_TOLERANCE: f64 = 1e-3;
 
 impl EvalResult {
     /// The evaluation of the episode returns `returns`: their mean and population standard deviation (numpy's
@@ -310,6 +326,19 @@ impl EvalResult {
             mean,
             std: var.sqrt(),
             returns,
+            saturated: None,
+            other_mode: None,
+        }
+    }
+
+    /// The evaluation in the given mode: this one or `other_mode`, if it was run.
+    pub fn mode(&self, deterministic: bool) -> Option<&EvalResult> {
+        if self.deterministic == deterministic {
+            Some(self)
+        } else {
+            self.other_mode
+                .as_deref()
+                .filter(|o| o.deterministic == deterministic)
         }
     }
 }

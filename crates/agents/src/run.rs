@@ -743,15 +743,17 @@ pub fn train_with_env(
     runner.checkpoint(true)?;
     let info = runner.run_info(true);
     write_json(&out_dir.join(files::RUN), &info)?;
-    let eval = evaluate_in(
+    let eval = evaluate_both_in(
         config,
-        make_env()?,
+        make_env,
         runner.agent.policy(),
         &runner.obs_norm,
         config.eval.episodes,
-        config.eval.deterministic,
     )?;
     write_json(&out_dir.join(files::EVAL), &eval)?;
+    // After eval.json: a crash in between leaves a finished run without a record, which `cargo xtask record`
+    // writes later from the same files.
+    crate::run_record::RunRecord::from_run_dir(out_dir, None)?.write(out_dir)?;
     Ok(RunSummary {
         out_dir: out_dir.to_owned(),
         info,
@@ -781,6 +783,39 @@ pub fn evaluate(
     )
 }
 
+/// [`evaluate`] in the Table-3 mode `config.eval.deterministic` (the top level of the result, bit-identical to an
+/// evaluation in that mode alone) and then in the other mode (`other_mode`). Both modes reset a fresh environment
+/// from the same evaluation stream, so they face the same initial states; the stochastic mode draws its action noise
+/// from the evaluation-actions stream, which the deterministic mode never touches.
+pub fn evaluate_both(
+    config: &Config,
+    policy: &Policy,
+    obs_norm: &ObsNormalizer,
+    episodes: u32,
+) -> Result<EvalResult> {
+    evaluate_both_in(
+        config,
+        &|| Ok(make_env(config)?.1),
+        policy,
+        obs_norm,
+        episodes,
+    )
+}
+
+fn evaluate_both_in(
+    config: &Config,
+    make_env: &EnvFactory<'_>,
+    policy: &Policy,
+    obs_norm: &ObsNormalizer,
+    episodes: u32,
+) -> Result<EvalResult> {
+    let primary = config.eval.deterministic;
+    let mut eval = evaluate_in(config, make_env()?, policy, obs_norm, episodes, primary)?;
+    let other = evaluate_in(config, make_env()?, policy, obs_norm, episodes, !primary)?;
+    eval.other_mode = Some(Box::new(other));
+    Ok(eval)
+}
+
 fn evaluate_in(
     config: &Config,
     mut env: Box<dyn Env + Send>,
@@ -804,6 +839,12 @@ fn evaluate_in(
     let mut obs = vec![0.0f32; env.observation_space().dim()];
     let (mut mean, mut log_std, mut action) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
     let mut returns = Vec::with_capacity(episodes as usize);
+    let (mut saturated, mut components) = (0u64, 0u64);
+    let tolerance: Vec<f64> = low
+        .iter()
+        .zip(&high)
+        .map(|(l, h)| crate::record::SATURATION_TOLERANCE * (h - l))
+        .collect();
     for episode in 0..episodes {
         obs_raw.clear();
         obs_raw.extend_from_slice(env.reset(None));
@@ -816,6 +857,10 @@ fn evaluate_in(
             } else {
                 sample_action(&mut rng, &mean, &log_std, &mut action);
             }
+            for (((a, l), h), t) in action.iter().zip(&low).zip(&high).zip(&tolerance) {
+                saturated += u64::from(*a <= l + t || *a >= h - t);
+            }
+            components += n as u64;
             if config.policy.clip_actions {
                 clip_to_box(&mut action, &low, &high);
             }
@@ -839,7 +884,9 @@ fn evaluate_in(
         }
         returns.push(ret);
     }
-    Ok(EvalResult::from_returns(returns, deterministic))
+    let mut result = EvalResult::from_returns(returns, deterministic);
+    result.saturated = Some(saturated as f64 / components.max(1) as f64);
+    Ok(result)
 }
 
 /// Evaluates the policy saved in a run folder (its final `checkpoint.bin`) over `episodes` test episodes.
@@ -852,6 +899,17 @@ pub fn evaluate_run(run_dir: &Path, episodes: u32, deterministic: bool) -> Resul
     let mut policy = state.policy;
     policy.after_load();
     evaluate(&config, &policy, &state.obs_norm, episodes, deterministic)
+}
+
+/// [`evaluate_run`] in both modes with the run's own test-episode count: what `eval.json` holds for a run trained
+/// with evaluation in both modes (the top level in the Table-3 mode, bit-identical to the one written after
+/// training).
+pub fn evaluate_run_both(run_dir: &Path) -> Result<EvalResult> {
+    let (config, _) = read_config_file(&run_dir.join(files::CONFIG))?;
+    let state = load_state(&run_dir.join(files::CHECKPOINT))?;
+    let mut policy = state.policy;
+    policy.after_load();
+    evaluate_both(&config, &policy, &state.obs_norm, config.eval.episodes)
 }
 
 /// The final actor parameters of a run folder (its checkpoint), for inspection and tests.
