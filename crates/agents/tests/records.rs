@@ -1,0 +1,153 @@
+//! Evaluation in both modes and run records, on short Pendulum runs (well under a second each in release mode).
+
+use std::path::{Path, PathBuf};
+
+use agents::config::{Algo, Config};
+use agents::record::EvalResult;
+use agents::run::{self, files};
+use agents::run_record::{RECORD_FILE, RunRecord};
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("agents-records-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    dir
+}
+
+fn config(profile: &str, algo: Algo, sets: &[(&str, &str)]) -> Config {
+    let sets: Vec<(String, String)> = sets
+        .iter()
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    run::resolve_config(profile, "pendulum", algo, 3, None, &sets).unwrap()
+}
+
+fn eval_json(dir: &Path) -> EvalResult {
+    agents::record::read_json(&dir.join(files::EVAL)).unwrap()
+}
+
+/// The Table-3 mode of eval.json is what the code before evaluation in both modes wrote, to the last bit.
+///
+/// Expected returns: `cargo xtask train` built from main at a10c067 (single-mode evaluation), with exactly these
+/// arguments (`--task pendulum --seed 3`, the `--set`s below), eval.json's `returns` printed by serde_json. Tolerance:
+/// none (bit-identical).
+#[test]
+fn the_table3_mode_is_unchanged_and_the_other_mode_is_added() {
+    let det = tmp("det");
+    let cfg = config(
+        "paper",
+        Algo::PpoKl,
+        &[("run.budget", "30"), ("eval.episodes", "5")],
+    );
+    run::train(&cfg, &det, |_| {}).unwrap();
+    let eval = eval_json(&det);
+    assert!(eval.deterministic);
+    assert_eq!(
+        eval.returns,
+        [
+            -868.7538617575354,
+            -880.9805060861548,
+            -869.0512741918491,
+            -838.4801629842563,
+            -979.9140335084599
+        ]
+    );
+    let other = eval.other_mode.as_deref().expect("the stochastic mode");
+    assert!(!other.deterministic && other.other_mode.is_none());
+    assert_eq!(other.returns.len(), 5);
+    assert_ne!(other.returns, eval.returns);
+    for mode in [&eval, other] {
+        let s = mode.saturated.expect("saturation recorded");
+        assert!((0.0..=1.0).contains(&s), "{s}");
+    }
+    assert_eq!(eval.mode(false), Some(other));
+    // Re-evaluating from the final checkpoint gives the same file content.
+    assert_eq!(run::evaluate_run_both(&det).unwrap(), eval);
+
+    // A profile whose Table 3 samples actions keeps its stochastic returns (same streams as before).
+    let sto = tmp("sto");
+    let cfg = config(
+        "modern",
+        Algo::PpoClip,
+        &[
+            ("run.budget", "4000"),
+            ("eval.episodes", "5"),
+            ("eval.deterministic", "false"),
+        ],
+    );
+    run::train(&cfg, &sto, |_| {}).unwrap();
+    let eval = eval_json(&sto);
+    assert!(!eval.deterministic);
+    assert_eq!(
+        eval.returns,
+        [
+            -1481.8152637663195,
+            -1193.5888051677523,
+            -1671.7617131631123,
+            -964.7707742217851,
+            -971.3460729729837
+        ]
+    );
+    assert!(eval.mode(true).is_some_and(|d| d.deterministic));
+    std::fs::remove_dir_all(&det).unwrap();
+    std::fs::remove_dir_all(&sto).unwrap();
+}
+
+#[test]
+fn a_record_round_trips_and_matches_its_raw_folder() {
+    let dir = tmp("record");
+    let cfg = config(
+        "paper",
+        Algo::PpoCim2,
+        &[("run.budget", "450"), ("eval.episodes", "3")],
+    );
+    run::train(&cfg, &dir, |_| {}).unwrap();
+    let path = dir.join(RECORD_FILE);
+    let stored = RunRecord::read(&path).unwrap();
+    let rebuilt = RunRecord::from_run_dir(&dir, None).unwrap();
+    assert_eq!(stored, rebuilt, "the record written by training is the folder's record");
+    assert_eq!(stored.disagreement(&rebuilt), None);
+    // Round trip through the file, exactly (float_roundtrip).
+    let text = std::fs::read_to_string(&path).unwrap();
+    assert_eq!(stored.to_json(), text);
+    // 450 episodes → 3 per bin, 150 bins; the eval and config come along.
+    let episodes = stored.episodes.as_ref().unwrap();
+    assert_eq!((episodes.rows, episodes.width), (450, 3));
+    assert_eq!(episodes.columns["return"].mean.len(), 150);
+    assert_eq!(stored.eval, Some(eval_json(&dir)));
+    assert!(stored.config_toml.as_deref().unwrap().contains("[facts]"));
+    let metrics = stored.metrics.as_ref().unwrap();
+    for column in ["kl_old_new", "kl_new_old", "delta_kl", "delta_kl_share", "theorem1_bound"] {
+        assert!(metrics.columns.contains_key(column), "{column}");
+    }
+    assert!(metrics.columns.contains_key("alpha") && !metrics.columns.contains_key("beta"));
+    let sigma = stored.final_sigma().unwrap();
+    assert!(sigma > 0.0 && sigma.is_finite(), "{sigma}");
+
+    // A changed result is a named disagreement; so is another configuration.
+    let mut changed = stored.clone();
+    changed.eval.as_mut().unwrap().returns[0] += 1.0;
+    assert!(changed.disagreement(&stored).unwrap().contains("evaluation"));
+    let mut other_config = stored.clone();
+    other_config.config_toml = Some(
+        other_config
+            .config_toml
+            .unwrap()
+            .replace("episodes = 3", "episodes = 4"),
+    );
+    assert!(
+        other_config
+            .disagreement(&stored)
+            .unwrap()
+            .contains("eval.episodes"),
+    );
+
+    // Not a record, or a newer version: typed errors naming the file.
+    let bad = dir.join("bad.json");
+    std::fs::write(&bad, "{\"format\": \"x\", \"version\": 1}").unwrap();
+    let err = RunRecord::read(&bad).unwrap_err().to_string();
+    assert!(err.contains("bad.json") && err.contains("not a run record"), "{err}");
+    std::fs::write(&bad, text.replacen("\"version\":1", "\"version\":99", 1)).unwrap();
+    let err = RunRecord::read(&bad).unwrap_err().to_string();
+    assert!(err.contains("version 99"), "{err}");
+    std::fs::remove_dir_all(&dir).unwrap();
+}
