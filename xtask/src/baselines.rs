@@ -144,6 +144,7 @@ pub fn write_run(
     // eval.json last: its presence is what marks the run finished.
     write_json(&dir.join("run.json"), &run)?;
     write_json(&dir.join("eval.json"), &eval_json)?;
+    agents::run_record::RunRecord::from_run_dir(dir, None)?.write(dir)?;
     Ok(eval)
 }
 

@@ -1,7 +1,9 @@
-//! `cargo xtask eval --run DIR --episodes 100`: evaluates the final policy saved in a run folder.
+//! `cargo xtask eval --run DIR [--episodes N]`: evaluates the final policy saved in a run folder in both modes.
 //!
-//! Uses the run's evaluation seed stream (independent of training) and its frozen observation statistics. Prints
-//! the result as JSON; writes DIR/eval.json only when the run has none yet (a finished result is never rewritten).
+//! Uses the run's evaluation seed streams (independent of training) and its frozen observation statistics: the
+//! profile's Table-3 mode (`eval.deterministic`) first, bit-identical to the evaluation written after training, then
+//! the other mode. Prints the result as JSON; writes DIR/eval.json only when the run has none yet (a finished result
+//! is never rewritten; `cargo xtask record` puts the missing mode of an older run into its record instead).
 
 use std::path::PathBuf;
 
@@ -13,17 +15,14 @@ pub struct Args {
     /// Run folder (holding config.toml and checkpoint.bin).
     #[arg(long)]
     pub run: PathBuf,
-    /// Number of test episodes.
-    #[arg(long, default_value_t = 100)]
-    pub episodes: u32,
-    /// Sample actions instead of taking the mean action.
+    /// Number of test episodes (default: the run's `eval.episodes`).
     #[arg(long)]
-    pub stochastic: bool,
+    pub episodes: Option<u32>,
 }
 
 /// Runs the task.
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    let result = agents::run::evaluate_run(&args.run, args.episodes, !args.stochastic)
+    let result = agents::run::evaluate_run_both(&args.run, args.episodes)
         .with_context(|| format!("evaluating {}", args.run.display()))?;
     let eval_path = args.run.join(agents::run::files::EVAL);
     if !eval_path.exists() && agents::run::checkpoint_finished(&args.run)? {

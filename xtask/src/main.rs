@@ -13,6 +13,7 @@ mod env_trace;
 mod eval;
 mod grid;
 mod progress;
+mod record;
 mod report;
 mod reproduce;
 mod slurm;
@@ -40,11 +41,36 @@ enum Task {
     Train(train::Args),
     /// Evaluate a saved run's final policy over N test episodes.
     Eval(eval::Args),
+    /// Write the compact record (record.json) of finished run folders, adding the missing evaluation mode.
+    Record(record::Args),
     /// Write a Slurm job-array script that runs the reproduction grid as disjoint shards.
     Slurm(slurm::Args),
 }
 
+/// The commit of the checkout this binary was built from (`-dirty` with uncommitted changes to tracked files), or
+/// `unknown` outside a git checkout: what every record written by this process names as its code version.
+fn code_version() -> String {
+    let git = |args: &[&str]| {
+        std::process::Command::new("git")
+            .args(args)
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .ok()
+            .filter(|o| o.status.success())
+            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
+    };
+    match git(&["rev-parse", "HEAD"]) {
+        Some(commit) if !commit.is_empty() => {
+            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
+                .is_some_and(|s| !s.is_empty());
+            if dirty { format!("{commit}-dirty") } else { commit }
+        }
+        _ => "unknown".to_owned(),
+    }
+}
+
 fn main() -> anyhow::Result<()> {
+    agents::run_record::set_code_version(code_version());
     match Cli::parse().task {
         Task::Reproduce(args) => reproduce::run(&args),
         Task::Ablation(args) => ablation::run(&args),
@@ -52,6 +78,7 @@ fn main() -> anyhow::Result<()> {
         Task::Report(args) => report::run(&args),
         Task::Train(args) => train::run(&args),
         Task::Eval(args) => eval::run(&args),
+        Task::Record(args) => record::run(&args),
         Task::Slurm(args) => slurm::run(&args),
     }
 }

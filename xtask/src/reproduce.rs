@@ -5,6 +5,13 @@
 //! they go to a pool of `--jobs` threads; a run whose `eval.json` exists is finished and skipped, an interrupted run
 //! resumes from its checkpoint, and nothing finished is ever rewritten. `--shard i/n` runs one disjoint slice of the
 //! grid so that a cluster can share it out (see `cargo xtask slurm`).
+//!
+//! **Records.** `--records DIR` (repeatable) names records trees (`DIR/<profile>/<task>/<algo>/seed-<n>/record.json`,
+//! e.g. the committed `docs/results`): a run whose record is there counts as finished, so a fresh machine continues
+//! a grid where the records leave off, and the report at the end reads the records beside the raw folders. A record
+//! whose configuration differs from the run's is an error naming the record and the key; so is a record that
+//! disagrees with a finished raw folder of the same run (naming both). Records are not read by default: a grid with
+//! other settings (`--episodes`, `--set`) must not silently count the committed runs as its own.
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -57,6 +64,9 @@ pub struct Args {
     /// Root folder of the results.
     #[arg(long, default_value = "results")]
     pub results: PathBuf,
+    /// A records tree whose runs count as finished (repeatable), e.g. `docs/results`.
+    #[arg(long = "records", value_name = "DIR")]
+    pub records: Vec<PathBuf>,
     /// Skip the two baseline policies (random, zero action).
     #[arg(long)]
     pub no_baselines: bool,
@@ -78,6 +88,8 @@ pub struct Plan {
     pub overrides: Vec<(String, String)>,
     /// Results root.
     pub results: PathBuf,
+    /// Records trees whose runs count as finished.
+    pub records: Vec<PathBuf>,
 }
 
 /// A checked invocation: its plan and the runs of its grid (shard).
@@ -133,6 +145,7 @@ pub fn prepare(args: &Args) -> anyhow::Result<Prepared> {
         profile: profile.clone(),
         overrides,
         results: args.results.clone(),
+        records: args.records.clone(),
     };
     // Resolve one configuration up front so that a bad --set fails before any run starts.
     for task in &tasks {
@@ -169,11 +182,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let profile = plan.profile.clone();
     let shard = args.shard.unwrap_or(Shard::WHOLE);
     crate::progress::exit_on_interrupt_with_resume_hint()?;
-    let pending: Vec<RunSpec> = runs
-        .iter()
-        .filter(|run| !run.is_finished(&plan.results))
-        .cloned()
-        .collect();
+    let mut pending: Vec<RunSpec> = Vec::new();
+    for run in &runs {
+        let recorded = check_records(&plan, run)?;
+        if !recorded && !run.is_finished(&plan.results) {
+            pending.push(run.clone());
+        }
+    }
     println!(
         "reproduce: profile `{profile}`, shard {}: {} runs, {} finished, {} to run",
         shard,
@@ -191,10 +206,14 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 
     if !args.no_report {
         let profile_root = plan.results.join(&plan.profile);
-        if profile_root.is_dir() {
+        let roots: Vec<PathBuf> = std::iter::once(profile_root.clone())
+            .chain(plan.records.iter().map(|r| r.join(&plan.profile)))
+            .filter(|r| r.is_dir())
+            .collect();
+        if !roots.is_empty() {
             let out = profile_root.join("report");
             let report_args = crate::report::Args {
-                results: vec![profile_root.clone()],
+                results: roots,
                 out: Some(out.clone()),
                 profile: Some(plan.profile.clone()),
                 ..crate::report::Args::default()
@@ -218,6 +237,51 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// Whether `run` has a record under one of the plan's records trees. A record of another configuration, or one that
+/// disagrees with the run's finished raw folder, is an error naming the paths.
+fn check_records(plan: &Plan, run: &RunSpec) -> anyhow::Result<bool> {
+    let mut found = false;
+    for root in &plan.records {
+        let path = run.dir(root).join(agents::run_record::RECORD_FILE);
+        if !path.is_file() {
+            continue;
+        }
+        let record = agents::run_record::RunRecord::read(&path)?;
+        if let Some(text) = &record.config_toml
+            && Baseline::from_name(&run.algo).is_none()
+        {
+            let requested = run_config(plan, run)?;
+            let mut table: toml::Table = text
+                .parse()
+                .with_context(|| format!("{}: config_toml", path.display()))?;
+            table.remove("facts");
+            let stored: agents::config::Config = toml::Value::Table(table)
+                .try_into()
+                .with_context(|| format!("{}: config_toml", path.display()))?;
+            if let Some((key, s, r)) = stored.first_difference(&requested) {
+                bail!(
+                    "{run}: the record {} was made with `{key}` = {s}, this grid asks for {r}; drop that \
+                     --records root or use another --results root and settings",
+                    path.display()
+                );
+            }
+        }
+        let raw_dir = run.dir(&plan.results);
+        if run.is_finished(&plan.results) {
+            let raw = agents::run_record::RunRecord::from_run_dir(&raw_dir, None)?;
+            if let Some(what) = record.disagreement(&raw) {
+                bail!(
+                    "{run}: the record {} and the raw folder {} disagree ({what})",
+                    path.display(),
+                    raw_dir.display()
+                );
+            }
+        }
+        found = true;
+    }
+    Ok(found)
 }
 
 /// Trains the pending runs on `jobs` threads, with their progress shown by `progress::Monitor` (bars on a

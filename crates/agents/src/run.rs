@@ -904,12 +904,17 @@ pub fn evaluate_run(run_dir: &Path, episodes: u32, deterministic: bool) -> Resul
 /// [`evaluate_run`] in both modes with the run's own test-episode count: what `eval.json` holds for a run trained
 /// with evaluation in both modes (the top level in the Table-3 mode, bit-identical to the one written after
 /// training).
-pub fn evaluate_run_both(run_dir: &Path) -> Result<EvalResult> {
+/// `episodes` overrides the count (`None`: the run's `eval.episodes`).
+pub fn evaluate_run_both(run_dir: &Path, episodes: Option<u32>) -> Result<EvalResult> {
     let (config, _) = read_config_file(&run_dir.join(files::CONFIG))?;
     let state = load_state(&run_dir.join(files::CHECKPOINT))?;
+    if episodes == Some(0) {
+        return Err(AgentError::out_of_range("--episodes", 0, "an integer ≥ 1"));
+    }
     let mut policy = state.policy;
     policy.after_load();
-    evaluate_both(&config, &policy, &state.obs_norm, config.eval.episodes)
+    let episodes = episodes.unwrap_or(config.eval.episodes);
+    evaluate_both(&config, &policy, &state.obs_norm, episodes)
 }
 
 /// The final actor parameters of a run folder (its checkpoint), for inspection and tests.

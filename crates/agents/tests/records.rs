@@ -61,7 +61,7 @@ fn the_table3_mode_is_unchanged_and_the_other_mode_is_added() {
     }
     assert_eq!(eval.mode(false), Some(other));
     // Re-evaluating from the final checkpoint gives the same file content.
-    assert_eq!(run::evaluate_run_both(&det).unwrap(), eval);
+    assert_eq!(run::evaluate_run_both(&det, None).unwrap(), eval);
 
     // A profile whose Table 3 samples actions keeps its stochastic returns (same streams as before).
     let sto = tmp("sto");

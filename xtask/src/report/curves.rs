@@ -1,4 +1,7 @@
-//! Figures 4 and 5 from the training logs.
+//! Figures 4 and 5 from the training logs, binned as in a run record (`agents::run_record`): a point is one bin of
+//! consecutive episodes or updates (at most 200 per run), so the figures from records and from raw folders are the
+//! same. The smoothing windows below are in episodes or updates and are applied as a trailing moving mean over
+//! `max(1, round(window / bin width))` bins; x is the last episode or update of a bin.
 //!
 //! - Figure 5: episode return against episode from `episodes.csv`, each seed smoothed by a trailing
 //!   moving mean of `window` episodes, then mean ± population std (NumPy's `ddof = 0`, as a plotting
@@ -15,12 +18,32 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::figures::{self, BandPlot, BandSeries, SharePlot};
-use super::load::Run;
+use super::load::{Column, Run, Series};
 use super::published;
 use super::stats;
 
 /// At most this many points per drawn line (the rest is thinned evenly).
 const MAX_POINTS: usize = 2000;
+
+/// One seed's binned column: `(x, bin mean)` per bin with a value, x the 1-based index of the bin's last row.
+fn bin_points(series: &Series, column: &str) -> Vec<(f64, f64)> {
+    let Some(col) = series.columns.get(column) else {
+        return Vec::new();
+    };
+    col.mean
+        .iter()
+        .enumerate()
+        .filter_map(|(i, m)| {
+            let end = ((i as u64 + 1) * series.width).min(series.rows);
+            m.map(|m| (end as f64, m))
+        })
+        .collect()
+}
+
+/// The window in bins of a window of `rows` rows.
+fn window_bins(rows: usize, width: u64) -> usize {
+    ((rows as f64 / width.max(1) as f64).round() as usize).max(1)
+}
 
 /// Per-seed curves aligned by index and truncated to the shortest; mean and population std per index.
 fn mean_band(curves: &[Vec<f64>]) -> Vec<(f64, f64)> {
@@ -73,7 +96,7 @@ pub fn write_fig5(
     for task in tasks {
         let mut algos: Vec<&str> = runs
             .iter()
-            .filter(|r| &r.key.task == task && r.episodes.as_ref().is_some_and(|e| !e.is_empty()))
+            .filter(|r| &r.key.task == task && has_episodes(r))
             .map(|r| r.key.algo.as_str())
             .collect();
         algos.sort_by_key(|a| published::algo_order(a));
@@ -87,31 +110,38 @@ pub fn write_fig5(
             let seeds: Vec<&&Run> = runs
                 .iter()
                 .filter(|r| &r.key.task == task && r.key.algo == algo)
-                .filter(|r| r.episodes.as_ref().is_some_and(|e| !e.is_empty()))
+                .filter(|r| has_episodes(r))
                 .collect();
-            let curves: Vec<Vec<f64>> = seeds
+            let per_seed: Vec<Vec<(f64, f64)>> = seeds
                 .iter()
-                .map(|r| {
-                    let returns: Vec<f64> = r
-                        .episodes
-                        .iter()
-                        .flatten()
-                        .map(|e| e.episode_return)
-                        .collect();
-                    figures::moving_mean(&returns, window)
+                .filter_map(|r| r.binned.episodes.as_ref())
+                .map(|s| bin_points(s, "return"))
+                .collect();
+            let widths: Vec<u64> = seeds
+                .iter()
+                .filter_map(|r| r.binned.episodes.as_ref().map(|s| s.width))
+                .collect();
+            let curves: Vec<Vec<f64>> = per_seed
+                .iter()
+                .zip(&widths)
+                .map(|(p, w)| {
+                    let means: Vec<f64> = p.iter().map(|(_, m)| *m).collect();
+                    figures::moving_mean(&means, window_bins(window, *w))
                 })
                 .collect();
             let band = mean_band(&curves);
+            let xs = per_seed.iter().min_by_key(|p| p.len()).cloned().unwrap_or_default();
             let points = figures::thin_indices(band.len(), MAX_POINTS)
                 .into_iter()
-                .map(|i| ((i + 1) as f64, band[i].0, band[i].1))
+                .map(|i| (xs[i].0, band[i].0, band[i].1))
                 .collect();
+            let rows = |r: &&&Run| r.binned.episodes.as_ref().map_or(0, |s| s.rows as usize);
             summaries.push(CurveSummary {
                 algo: algo.to_string(),
                 seeds: seeds.len(),
                 unfinished: seeds.iter().filter(|r| !r.is_finished()).count(),
-                episodes: band.len(),
-                longest: curves.iter().map(Vec::len).max().unwrap_or(0),
+                episodes: seeds.iter().map(rows).min().unwrap_or(0),
+                longest: seeds.iter().map(rows).max().unwrap_or(0),
             });
             series.push(BandSeries {
                 name: format!("{} (n = {})", published::algo_label(algo), seeds.len()),
@@ -155,16 +185,24 @@ pub struct ShareSummary {
     pub above_90: f64,
 }
 
-/// ΔD_KL's share per update of one run, skipping updates without both numbers.
-pub fn shares(run: &Run) -> Vec<f64> {
-    run.metrics
-        .iter()
-        .flatten()
-        .filter_map(|m| {
-            let (s, d) = (m.surrogate?.abs(), m.delta_kl?.abs());
-            (s + d > 0.0).then(|| d / (s + d))
-        })
-        .collect()
+fn has_episodes(run: &Run) -> bool {
+    run.binned.episodes.as_ref().is_some_and(|s| s.rows > 0)
+}
+
+/// ΔD_KL's share of one run: the whole-run summary (every update with both numbers), the number of updates above
+/// 90 %, and the binned curve. `None` without such updates.
+pub fn shares(run: &Run) -> Option<(Column, u64, Vec<(f64, f64)>, u64)> {
+    let series = run.binned.metrics.as_ref()?;
+    let column = series.columns.get("delta_kl_share")?;
+    let above = run.binned.update_counts.as_ref()?.share_above_claim;
+    (column.summary.n > 0).then(|| {
+        (
+            column.clone(),
+            above,
+            bin_points(series, "delta_kl_share"),
+            series.width,
+        )
+    })
 }
 
 /// Writes `fig4_<task>.png/.svg` for every task with PPO-KL metrics; returns files and summaries.
@@ -176,36 +214,42 @@ pub fn write_fig4(
 ) -> anyhow::Result<Vec<(ShareSummary, [PathBuf; 2])>> {
     let mut written = Vec::new();
     for task in tasks {
-        let per_seed: Vec<Vec<f64>> = runs
+        let per_seed: Vec<_> = runs
             .iter()
             .filter(|r| &r.key.task == task && r.key.algo == "ppo-kl")
-            .map(|r| shares(r))
-            .filter(|s| !s.is_empty())
+            .filter_map(|r| shares(r))
             .collect();
         if per_seed.is_empty() {
             continue;
         }
-        let seed_means: Vec<f64> = per_seed
-            .iter()
-            .map(|s| stats::mean(s).unwrap_or_default())
-            .collect();
-        let all: Vec<f64> = per_seed.iter().flatten().copied().collect();
+        let seed_means: Vec<f64> = per_seed.iter().map(|s| s.0.summary.mean).collect();
+        let updates: u64 = per_seed.iter().map(|s| s.0.summary.n).sum();
+        let above: u64 = per_seed.iter().map(|s| s.1).sum();
         let summary = ShareSummary {
             task: task.clone(),
             seeds: per_seed.len(),
-            updates: all.len(),
+            updates: updates as usize,
             mean_share: stats::mean(&seed_means).unwrap_or_default(),
             min_seed_share: seed_means.iter().copied().fold(f64::INFINITY, f64::min),
-            above_90: all.iter().filter(|s| **s > 0.9).count() as f64 / all.len() as f64,
+            above_90: above as f64 / updates as f64,
         };
         let smoothed: Vec<Vec<f64>> = per_seed
             .iter()
-            .map(|s| figures::moving_mean(s, window))
+            .map(|(_, _, p, w)| {
+                let means: Vec<f64> = p.iter().map(|(_, m)| *m).collect();
+                figures::moving_mean(&means, window_bins(window, *w))
+            })
             .collect();
         let band = mean_band(&smoothed);
+        let xs = per_seed
+            .iter()
+            .map(|s| &s.2)
+            .min_by_key(|p| p.len())
+            .cloned()
+            .unwrap_or_default();
         let points = figures::thin_indices(band.len(), MAX_POINTS)
             .into_iter()
-            .map(|i| ((i + 1) as f64, band[i].0))
+            .map(|i| (xs[i].0, band[i].0))
             .collect();
         let plot = SharePlot {
             title: format!(

@@ -97,6 +97,26 @@ pub enum LoadError {
         /// The second folder.
         second: PathBuf,
     },
+    /// A `record.json` that cannot be used, or a raw log that cannot be binned.
+    #[error("{path}: {message}")]
+    Record {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
+    /// A record and a raw folder of the same run that disagree.
+    #[error("run {key}: the record {record} and the raw folder {raw} disagree ({what})")]
+    Disagree {
+        /// The run.
+        key: Box<RunKey>,
+        /// The record file.
+        record: PathBuf,
+        /// The raw run folder.
+        raw: PathBuf,
+        /// The first part that differs.
+        what: String,
+    },
     /// A folder named `seed-<n>` without `run.json` whose path does not say which run it is.
     #[error("{path}: no run.json, and the path is not <profile>/<task>/<algo>/seed-<n>")]
     Unidentified {
@@ -139,7 +159,7 @@ pub struct RunInfo {
     pub machine: Option<String>,
 }
 
-/// `eval.json`: the deterministic evaluation after training.
+/// `eval.json`: the evaluation after training in the profile's Table-3 mode, and the other mode when recorded.
 #[derive(Debug, Clone, PartialEq, serde::Deserialize)]
 pub struct EvalSummary {
     /// Number of evaluation episodes.
@@ -154,6 +174,26 @@ pub struct EvalSummary {
     /// The returns, one per episode.
     #[serde(default)]
     pub returns: Vec<f64>,
+    /// Share of action components at a bound over the evaluation.
+    #[serde(default)]
+    pub saturated: Option<f64>,
+    /// The evaluation in the other mode (absent in files written before both modes were evaluated).
+    #[serde(default)]
+    pub other_mode: Option<Box<EvalSummary>>,
+}
+
+impl EvalSummary {
+    /// The evaluation in the given mode, if it was run (`deterministic` missing: taken as deterministic, what every
+    /// writer before the field existed did).
+    pub fn mode(&self, deterministic: bool) -> Option<&EvalSummary> {
+        if self.deterministic.unwrap_or(true) == deterministic {
+            Some(self)
+        } else {
+            self.other_mode
+                .as_deref()
+                .filter(|o| o.deterministic.unwrap_or(true) == deterministic)
+        }
+    }
 }
 
 /// One row of `episodes.csv`.
@@ -189,11 +229,25 @@ pub struct Run {
     pub eval: Option<EvalSummary>,
     /// `config.toml` flattened to dotted keys with their values rendered as TOML.
     pub config: BTreeMap<String, String>,
-    /// `episodes.csv`, if present.
-    pub episodes: Option<Vec<EpisodeRow>>,
-    /// `metrics.csv`, if present.
-    pub metrics: Option<Vec<MetricsRow>>,
+    /// What the report draws and counts: the logs binned as in a record (read from `record.json`, or binned here
+    /// from the raw CSVs by the same code), so that a report from records equals one from raw folders.
+    pub binned: Binned,
+    /// `record.json`, when the run was read from one (alone or beside its raw files).
+    pub record: Option<PathBuf>,
 }
+
+/// The binned logs of a run (see `agents::run_record`).
+#[derive(Debug, Clone, Default)]
+pub struct Binned {
+    /// `episodes.csv` binned.
+    pub episodes: Option<Series>,
+    /// `metrics.csv` binned, with `delta_kl_share`.
+    pub metrics: Option<Series>,
+    /// Whole-run counts over every update.
+    pub update_counts: Option<UpdateCounts>,
+}
+
+pub use agents::run_record::{Column, RunRecord, Series, UpdateCounts};
 
 impl Run {
     /// Finished: its `eval.json` exists.
@@ -202,7 +256,8 @@ impl Run {
     }
 }
 
-const RUN_FILES: [&str; 5] = [
+const RUN_FILES: [&str; 6] = [
+    "record.json",
     "run.json",
     "eval.json",
     "config.toml",
@@ -425,8 +480,89 @@ fn is_seed_folder(dir: &Path) -> bool {
         .is_some_and(|n| n.parse::<u64>().is_ok())
 }
 
-/// Reads one run folder.
+fn record_error(path: &Path, e: impl fmt::Display) -> LoadError {
+    LoadError::Record {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
+
+/// A run read from its `record.json` alone.
+fn run_from_record(dir: &Path, path: &Path, record: RunRecord) -> Result<Run, LoadError> {
+    let key = RunKey {
+        profile: record.profile_label(),
+        task: record.info.task.clone(),
+        algo: record.info.algo.clone(),
+        seed: record.info.seed,
+    };
+    // Through serde, so that a field means the same whether it came from run.json/eval.json or from a record.
+    let info: RunInfo = serde_json::to_value(&record.info)
+        .and_then(serde_json::from_value)
+        .map_err(|e| record_error(path, e))?;
+    let eval: Option<EvalSummary> = record
+        .eval
+        .as_ref()
+        .map(|e| serde_json::to_value(e).and_then(serde_json::from_value))
+        .transpose()
+        .map_err(|e| record_error(path, e))?;
+    let config = record
+        .config_toml
+        .as_deref()
+        .map(|t| parse_config(path, t))
+        .transpose()?
+        .unwrap_or_default();
+    Ok(Run {
+        key,
+        dir: dir.to_path_buf(),
+        info: Some(info),
+        eval,
+        config,
+        binned: Binned {
+            episodes: record.episodes,
+            metrics: record.metrics,
+            update_counts: record.update_counts,
+        },
+        record: Some(path.to_path_buf()),
+    })
+}
+
+/// Reads one run folder: its raw files, or its `record.json` when it has no `run.json`. A folder with both is read
+/// from its raw files and its record must agree with them ([`LoadError::Disagree`]); the record's evaluation is used
+/// when it has a mode that the raw `eval.json` predates.
 pub fn load_run(dir: &Path) -> Result<Run, LoadError> {
+    let record_path = dir.join(agents::run_record::RECORD_FILE);
+    let stored = if record_path.is_file() {
+        Some(RunRecord::read(&record_path).map_err(|e| record_error(&record_path, e))?)
+    } else {
+        None
+    };
+    let info_path = dir.join("run.json");
+    if !info_path.is_file() {
+        if let Some(record) = stored {
+            return run_from_record(dir, &record_path, record);
+        }
+    }
+    let mut run = load_raw(dir)?;
+    if let Some(record) = stored {
+        let raw = RunRecord::from_run_dir(dir, record.variant.clone())
+            .map_err(|e| record_error(dir, e))?;
+        if let Some(what) = record.disagreement(&raw) {
+            return Err(LoadError::Disagree {
+                key: Box::new(run.key),
+                record: record_path,
+                raw: dir.to_path_buf(),
+                what,
+            });
+        }
+        let from_record = run_from_record(dir, &record_path, record)?;
+        run.key = from_record.key;
+        run.eval = from_record.eval;
+        run.record = from_record.record;
+    }
+    Ok(run)
+}
+
+fn load_raw(dir: &Path) -> Result<Run, LoadError> {
     let info_path = dir.join("run.json");
     let info: Option<RunInfo> = read_optional(&info_path)?
         .map(|t| parse_json(&info_path, &t))
@@ -451,27 +587,40 @@ pub fn load_run(dir: &Path) -> Result<Run, LoadError> {
         .map(|t| parse_config(&config_path, &t))
         .transpose()?
         .unwrap_or_default();
+    let mut binned = Binned::default();
     let episodes_path = dir.join("episodes.csv");
-    let episodes = read_optional(&episodes_path)?
-        .map(|t| parse_episodes(&episodes_path, &t))
-        .transpose()?;
+    // Parsed here first for errors that name line, column and field; then binned as a record bins them.
+    if let Some(t) = read_optional(&episodes_path)? {
+        parse_episodes(&episodes_path, &t)?;
+        binned.episodes = Some(
+            agents::run_record::bin_episodes(&episodes_path, &t)
+                .map_err(|e| record_error(&episodes_path, e))?,
+        );
+    }
     let metrics_path = dir.join("metrics.csv");
-    let metrics = read_optional(&metrics_path)?
-        .map(|t| parse_metrics(&metrics_path, &t))
-        .transpose()?;
+    if let Some(t) = read_optional(&metrics_path)? {
+        parse_metrics(&metrics_path, &t)?;
+        let (series, counts) = agents::run_record::bin_metrics(&metrics_path, &t)
+            .map_err(|e| record_error(&metrics_path, e))?;
+        binned.metrics = Some(series);
+        binned.update_counts = Some(counts);
+    }
     Ok(Run {
         key,
         dir: dir.to_path_buf(),
         info,
         eval,
         config,
-        episodes,
-        metrics,
+        binned,
+        record: None,
     })
 }
 
 fn find_run_dirs(root: &Path, out: &mut Vec<PathBuf>) -> Result<(), LoadError> {
-    if root.join("run.json").is_file() || is_seed_folder(root) {
+    if root.join("run.json").is_file()
+        || root.join(agents::run_record::RECORD_FILE).is_file()
+        || is_seed_folder(root)
+    {
         out.push(root.to_path_buf());
         return Ok(());
     }
@@ -515,6 +664,34 @@ fn same_contents(a: &Path, b: &Path) -> Result<bool, LoadError> {
     Ok(true)
 }
 
+/// The record of a run as loaded: its `record.json`, or built from its raw folder.
+pub fn record_of(run: &Run) -> Result<RunRecord, LoadError> {
+    match &run.record {
+        Some(path) => RunRecord::read(path).map_err(|e| record_error(path, e)),
+        None => RunRecord::from_run_dir(&run.dir, None).map_err(|e| record_error(&run.dir, e)),
+    }
+}
+
+/// A record and a raw folder (or two records) of the same run that agree. When they disagree and one of them is a
+/// record, the error names both ([`LoadError::Disagree`]).
+fn same_record(a: &Run, b: &Run) -> Result<bool, LoadError> {
+    let (record_run, other) = match (&a.record, &b.record) {
+        (Some(_), _) => (a, b),
+        (None, Some(_)) => (b, a),
+        (None, None) => return Ok(false),
+    };
+    let (x, y) = (record_of(record_run)?, record_of(other)?);
+    match x.disagreement(&y) {
+        None => Ok(true),
+        Some(what) => Err(LoadError::Disagree {
+            key: Box::new(a.key.clone()),
+            record: record_run.record.clone().unwrap_or_default(),
+            raw: other.dir.clone(),
+            what,
+        }),
+    }
+}
+
 /// Finds and reads every run under `roots` (each a results root, a profile folder, ... or a single
 /// run folder), merged by key. The same key twice is an error naming both folders unless their files
 /// are byte-identical, in which case the first is kept.
@@ -526,7 +703,7 @@ pub fn load_runs(roots: &[PathBuf]) -> Result<BTreeMap<RunKey, Run>, LoadError> 
         for dir in dirs {
             let run = load_run(&dir)?;
             if let Some(existing) = runs.get(&run.key) {
-                if same_contents(&existing.dir, &run.dir)? {
+                if same_contents(&existing.dir, &run.dir)? || same_record(existing, &run)? {
                     continue;
                 }
                 return Err(LoadError::Duplicate {

@@ -1,0 +1,87 @@
+//! `cargo xtask record --run DIR [--variant LABEL] [--into ROOT]`: the compact record of a finished run folder.
+//!
+//! Writes `DIR/record.json`, or with `--into ROOT` the records tree entry
+//! `ROOT/<profile>[@<variant>]/<task>/<algo>/seed-<n>/record.json` (the layout `cargo xtask report` and
+//! `cargo xtask reproduce --records` read). When the run's `eval.json` predates evaluation in both modes, the missing
+//! mode is evaluated from the final checkpoint, after checking that re-evaluating the Table-3 mode reproduces
+//! `eval.json` exactly; `eval.json` itself is never rewritten. An existing record that disagrees is an error.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+
+use agents::run_record::{RECORD_FILE, RunRecord};
+
+/// Arguments of `cargo xtask record`.
+#[derive(Debug, clap::Args)]
+pub struct Args {
+    /// A finished run folder (run.json and eval.json; a trained run also config.toml and checkpoint.bin).
+    #[arg(long, value_name = "DIR", required = true)]
+    pub run: Vec<PathBuf>,
+    /// A label that sets the run apart from the profile's own runs, e.g. an ablation's reading.
+    #[arg(long)]
+    pub variant: Option<String>,
+    /// Write into this records tree instead of the run folder.
+    #[arg(long, value_name = "ROOT")]
+    pub into: Option<PathBuf>,
+}
+
+/// Runs the task.
+pub fn run(args: &Args) -> anyhow::Result<()> {
+    if let Some(v) = &args.variant {
+        if v.is_empty() || v.contains(['/', '\\', '@']) || v.starts_with('.') {
+            bail!("--variant `{v}`: must be a non-empty folder-name part without `/`, `\\`, `@` or a leading `.`");
+        }
+    }
+    for dir in &args.run {
+        let path = write_record(dir, args.variant.clone(), args.into.as_deref())?;
+        println!("wrote {}", path.display());
+    }
+    Ok(())
+}
+
+/// The record of a finished run folder, with both evaluation modes; see the module docs.
+pub fn record_of_finished(dir: &Path, variant: Option<String>) -> anyhow::Result<RunRecord> {
+    let mut record = RunRecord::from_run_dir(dir, variant)
+        .with_context(|| format!("reading the run folder {}", dir.display()))?;
+    let Some(eval) = &record.eval else {
+        bail!("{}: no eval.json, the run is not finished", dir.display());
+    };
+    let trained = dir.join(agents::run::files::CHECKPOINT).is_file();
+    if eval.other_mode.is_none() && trained {
+        let both = agents::run::evaluate_run_both(dir, Some(eval.episodes))
+            .with_context(|| format!("evaluating {} in both modes", dir.display()))?;
+        if both.returns != eval.returns || both.deterministic != eval.deterministic {
+            bail!(
+                "{}: re-evaluating the final checkpoint gives mean {} where eval.json has {}; this build does not \
+                 reproduce the run (another code version or machine?), so its other mode cannot be added",
+                dir.display(),
+                both.mean,
+                eval.mean
+            );
+        }
+        record.eval = Some(both);
+    }
+    Ok(record)
+}
+
+fn write_record(dir: &Path, variant: Option<String>, into: Option<&Path>) -> anyhow::Result<PathBuf> {
+    let record = record_of_finished(dir, variant)?;
+    let target = match into {
+        Some(root) => record.tree_dir(root),
+        None => dir.to_path_buf(),
+    };
+    let path = target.join(RECORD_FILE);
+    if path.is_file() {
+        let existing = RunRecord::read(&path)?;
+        if let Some(what) = existing.disagreement(&record) {
+            bail!(
+                "{} already holds a record of this run that disagrees with {} ({what})",
+                path.display(),
+                dir.display()
+            );
+        }
+    }
+    record.write(&target)?;
+    Ok(path)
+}
