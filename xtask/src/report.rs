@@ -18,8 +18,10 @@
 //! bootstrap), [`published`] the paper's numbers, [`table`] Table 3, [`significance`] stats.md,
 //! [`verdicts`] the claims, [`kl_figures`] Figures 2–3, [`curves`] Figures 4–5.
 
+pub mod answer;
 pub mod curves;
 pub mod figures;
+pub mod health;
 pub mod kl_figures;
 pub mod load;
 pub mod published;
@@ -212,6 +214,13 @@ fn write_profile(profile: &str, runs: &[&Run], out: &Path, args: &Args) -> anyho
     let verdicts_md = verdicts::markdown(profile, &claims);
     put("verdicts.md", &verdicts_md)?;
 
+    let answer = answer::write(profile, out, &cells, &bootstrap)?;
+    put("answer.md", &answer.markdown)?;
+    put("answer.csv", &answer.csv)?;
+    let (health_md, flagged) = health::markdown(profile, runs);
+    put("health.md", &health_md)?;
+    put("eval_modes.md", &health::eval_modes(profile, &cells, runs))?;
+
     let fig5 = curves::write_fig5(out, &cells.tasks, runs, args.smooth_episodes)?;
     let kl = kl_figures::write_kl_figures(out, args.grid)?;
 
@@ -226,7 +235,17 @@ fn write_profile(profile: &str, runs: &[&Run], out: &Path, args: &Args) -> anyho
         &kl,
         &verdicts_md,
     );
+    let report = report.replacen(
+        "## Where and how the runs were made",
+        &format!(
+            "Beyond the paper: [the answer page's statistics](answer.md) (normalised aggregate, probability of \
+             improvement, performance profiles), [both evaluation modes](eval_modes.md), [run health](health.md) \
+             ({flagged} run(s) flagged).\n\n## Where and how the runs were made"
+        ),
+        1,
+    );
     put("report.md", &report)?;
+    files.extend(answer.figure.into_iter().flatten());
     files.extend(fig4.into_iter().flat_map(|(_, f)| f));
     files.extend(fig5.into_iter().flat_map(|f| f.files));
     files.extend(kl.files);
@@ -467,3 +486,5 @@ fn report_markdown(
 
 #[cfg(test)]
 mod e2e_tests;
+#[cfg(test)]
+mod records_tests;

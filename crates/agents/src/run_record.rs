@@ -428,14 +428,6 @@ impl RunRecord {
         None
     }
 
-    /// The geometric-mean σ per action dimension implied by the mean entropy of the last bin of updates (entropy of
-    /// a diagonal Gaussian: Σᵢ (ln σᵢ + ½ ln 2π + ½)); none without metrics.
-    pub fn final_sigma(&self) -> Option<f64> {
-        let entropy = self.metrics.as_ref()?.columns.get("entropy")?;
-        let last = entropy.mean.iter().rev().flatten().next()?;
-        let n = self.info.act_dim.max(1) as f64;
-        Some((last / n - 0.5 * (2.0 * std::f64::consts::PI).ln() - 0.5).exp())
-    }
 }
 
 /// The first configuration key that differs between two `config.toml` texts, named.

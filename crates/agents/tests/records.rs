@@ -120,8 +120,6 @@ fn a_record_round_trips_and_matches_its_raw_folder() {
         assert!(metrics.columns.contains_key(column), "{column}");
     }
     assert!(metrics.columns.contains_key("alpha") && !metrics.columns.contains_key("beta"));
-    let sigma = stored.final_sigma().unwrap();
-    assert!(sigma > 0.0 && sigma.is_finite(), "{sigma}");
 
     // A changed result is a named disagreement; so is another configuration.
     let mut changed = stored.clone();

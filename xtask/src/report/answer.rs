@@ -1,0 +1,393 @@
+//! The answer page's statistics: scores normalised by each task's own baselines, their aggregate over tasks,
+//! rliable's probability of improvement with stratified-bootstrap intervals, and performance profiles.
+//!
+//! **Normalisation.** A run's score is its Table-3 evaluation mean; per task it is mapped to
+//! `(score − lower) / (upper − lower)`, where `lower` and `upper` are the smaller and the larger of the task's two
+//! baselines under the same profile (uniformly random actions, zero action), so 0 is the worse and 1 the better of two
+//! policies that learn nothing. These are the only references measured under exactly the run's protocol (episode cap,
+//! test episodes, MuJoCo build); the paper prints none, and a published expert score would not be comparable under a
+//! 120-step cap. **Degenerate denominator:** when `upper − lower < max(10⁻⁹, 0.01·max(|lower|, |upper|))` (the two
+//! baselines are indistinguishable) or a baseline is missing, the task is left out of every normalised statistic and
+//! the report names it and why; it is never divided by a near-zero number.
+//!
+//! **Probability of improvement** (Agarwal et al. 2021, rliable): `P(X > Y) = (1/M) Σ_m (1/(N K)) Σ_i Σ_j S(x_mi, y_mj)`
+//! over the M tasks where both algorithms have finished runs, with `S = 1` if `x > y`, `½` if equal, `0` otherwise,
+//! on raw scores (a within-task comparison needs no normalisation, so no task is dropped for a degenerate
+//! denominator). Its 95 % interval is a percentile bootstrap stratified by task and algorithm: every resample redraws,
+//! within each task, X's and Y's runs with replacement.
+//!
+//! **Performance profile**: for each threshold τ, the fraction of an algorithm's runs whose normalised score exceeds τ,
+//! averaged over tasks (each task weighs the same whatever its number of seeds).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+use super::figures::{self, BandPlot, BandSeries};
+use super::published;
+use super::stats::{self, Bootstrap, Interval};
+use super::table::Cells;
+
+/// The baselines, as `reproduce` names their folders.
+pub const BASELINES: [&str; 2] = ["random", "zero"];
+/// The CIM variants compared against each reference.
+pub const CIM_ALGOS: [&str; 3] = ["ppo-cim", "ppo-cim-1", "ppo-cim-2"];
+/// The references of the probability of improvement.
+pub const REFERENCES: [&str; 2] = ["ppo-kl", "ppo-clip"];
+
+/// A task's normaliser, or why it has none.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Normaliser {
+    /// `(x − lower) / (upper − lower)`.
+    Range {
+        /// The worse baseline's mean score.
+        lower: f64,
+        /// The better baseline's mean score.
+        upper: f64,
+    },
+    /// Left out, with the reason.
+    Degenerate(String),
+}
+
+impl Normaliser {
+    /// From the two baselines' mean scores (see the module docs for the degenerate case).
+    pub fn from_baselines(random: Option<f64>, zero: Option<f64>) -> Self {
+        let (Some(r), Some(z)) = (random, zero) else {
+            return Self::Degenerate("a baseline (random or zero action) has no finished run".into());
+        };
+        let (lower, upper) = (r.min(z), r.max(z));
+        let floor = (0.01 * lower.abs().max(upper.abs())).max(1e-9);
+        if upper - lower < floor {
+            return Self::Degenerate(format!(
+                "the baselines are indistinguishable (random {r:.3}, zero {z:.3}: range {:.3} < {floor:.3})",
+                upper - lower
+            ));
+        }
+        Self::Range { lower, upper }
+    }
+
+    /// The normalised score, if the task has a normaliser.
+    pub fn apply(&self, x: f64) -> Option<f64> {
+        match self {
+            Self::Range { lower, upper } => Some((x - lower) / (upper - lower)),
+            Self::Degenerate(_) => None,
+        }
+    }
+}
+
+/// `P(X > Y)` of one task: the share of pairs where x beats y, ties counting half.
+pub fn pair_probability(x: &[f64], y: &[f64]) -> Option<f64> {
+    if x.is_empty() || y.is_empty() {
+        return None;
+    }
+    let mut wins = 0.0;
+    for a in x {
+        for b in y {
+            wins += if a > b {
+                1.0
+            } else if a == b {
+                0.5
+            } else {
+                0.0
+            };
+        }
+    }
+    Some(wins / (x.len() * y.len()) as f64)
+}
+
+/// `P(X > Y)` averaged over tasks, each a pair `(x runs, y runs)`; tasks with an empty side are skipped.
+pub fn probability_of_improvement(tasks: &[(&[f64], &[f64])]) -> Option<f64> {
+    let per_task: Vec<f64> = tasks
+        .iter()
+        .filter_map(|(x, y)| pair_probability(x, y))
+        .collect();
+    stats::mean(&per_task)
+}
+
+fn quantile(sorted: &[f64], q: f64) -> f64 {
+    let position = q * (sorted.len() - 1) as f64;
+    let below = position.floor() as usize;
+    let above = (below + 1).min(sorted.len() - 1);
+    let weight = position - below as f64;
+    sorted[below] * (1.0 - weight) + sorted[above] * weight
+}
+
+/// [`probability_of_improvement`] with its stratified percentile-bootstrap interval (see the module docs).
+pub fn probability_of_improvement_interval(
+    tasks: &[(&[f64], &[f64])],
+    bootstrap: &Bootstrap,
+) -> Option<Interval> {
+    let tasks: Vec<(&[f64], &[f64])> = tasks
+        .iter()
+        .copied()
+        .filter(|(x, y)| !x.is_empty() && !y.is_empty())
+        .collect();
+    let estimate = probability_of_improvement(&tasks)?;
+    let mut rng = ChaCha8Rng::seed_from_u64(bootstrap.seed());
+    let mut statistics = Vec::with_capacity(bootstrap.resamples());
+    let (mut xs, mut ys): (Vec<Vec<f64>>, Vec<Vec<f64>>) = (Vec::new(), Vec::new());
+    for _ in 0..bootstrap.resamples() {
+        xs.clear();
+        ys.clear();
+        for (x, y) in &tasks {
+            xs.push((0..x.len()).map(|_| x[rng.random_range(0..x.len())]).collect());
+            ys.push((0..y.len()).map(|_| y[rng.random_range(0..y.len())]).collect());
+        }
+        let pairs: Vec<(&[f64], &[f64])> = xs
+            .iter()
+            .zip(&ys)
+            .map(|(x, y)| (x.as_slice(), y.as_slice()))
+            .collect();
+        statistics.push(probability_of_improvement(&pairs).unwrap_or_default());
+    }
+    statistics.sort_by(f64::total_cmp);
+    let tail = (1.0 - bootstrap.confidence()) / 2.0;
+    Some(Interval {
+        estimate,
+        lower: quantile(&statistics, tail),
+        upper: quantile(&statistics, 1.0 - tail),
+    })
+}
+
+/// The performance profile: at each τ, the mean over tasks of the share of runs with a normalised score above τ.
+pub fn performance_profile(per_task: &[&[f64]], taus: &[f64]) -> Vec<f64> {
+    let tasks: Vec<&[f64]> = per_task.iter().copied().filter(|t| !t.is_empty()).collect();
+    taus.iter()
+        .map(|tau| {
+            let shares: Vec<f64> = tasks
+                .iter()
+                .map(|t| t.iter().filter(|x| *x > tau).count() as f64 / t.len() as f64)
+                .collect();
+            stats::mean(&shares).unwrap_or_default()
+        })
+        .collect()
+}
+
+/// What the answer section wrote.
+#[derive(Debug, Clone)]
+pub struct Answer {
+    /// `answer.md`'s text.
+    pub markdown: String,
+    /// `answer.csv`'s text.
+    pub csv: String,
+    /// The performance-profile figure (PNG, SVG), when any task could be normalised.
+    pub figure: Option<[PathBuf; 2]>,
+}
+
+fn fmt_interval(i: &Interval) -> String {
+    format!("{:.3} [{:.3}, {:.3}]", i.estimate, i.lower, i.upper)
+}
+
+/// Normalisers, aggregate, probabilities of improvement and the profile figure of one profile's cells.
+pub fn write(profile: &str, out: &Path, cells: &Cells, bootstrap: &Bootstrap) -> anyhow::Result<Answer> {
+    let mut md = format!(
+        "# The answer page's statistics — profile `{profile}`\n\n\
+         Scores are the Table-3 evaluation means of the finished runs (one per seed). Normalised: 0 = the worse, \
+         1 = the better of the task's random-action and zero-action baselines (see `xtask/src/report/answer.rs` \
+         for why and for the degenerate case). Intervals: {}% stratified percentile bootstrap, {} resamples, \
+         seed {}.\n\n",
+        (bootstrap.confidence() * 100.0).round(),
+        bootstrap.resamples(),
+        bootstrap.seed()
+    );
+    let mut csv = String::from("statistic,algo,reference,tasks,estimate,lower,upper\n");
+    let _ = writeln!(md, "## Normalisers\n\n| Task | random | zero | normaliser |\n|---|---|---|---|");
+    let mut normalisers = BTreeMap::new();
+    for task in &cells.tasks {
+        let r = cells.get(task, "random").mean();
+        let z = cells.get(task, "zero").mean();
+        let n = Normaliser::from_baselines(r, z);
+        let show = |v: Option<f64>| v.map_or("—".into(), |v| format!("{v:.2}"));
+        let text = match &n {
+            Normaliser::Range { lower, upper } => format!("[{lower:.2}, {upper:.2}]"),
+            Normaliser::Degenerate(why) => format!("left out: {why}"),
+        };
+        let _ = writeln!(md, "| {} | {} | {} | {text} |", published::task_label(task), show(r), show(z));
+        normalisers.insert(task.clone(), n);
+    }
+    let trained: Vec<&String> = cells
+        .algos
+        .iter()
+        .filter(|a| !BASELINES.contains(&a.as_str()))
+        .collect();
+    let normalised = |algo: &str| -> Vec<Vec<f64>> {
+        cells
+            .tasks
+            .iter()
+            .filter_map(|t| {
+                let n = &normalisers[t];
+                let v: Vec<f64> = cells
+                    .get(t, algo)
+                    .seed_means
+                    .iter()
+                    .filter_map(|x| n.apply(*x))
+                    .collect();
+                (!v.is_empty()).then_some(v)
+            })
+            .collect()
+    };
+
+    let _ = writeln!(
+        md,
+        "\n## Aggregate over tasks (normalised scores, runs pooled, tasks as strata)\n\n\
+         | Algorithm | tasks | runs | mean | IQM [95 % CI] |\n|---|---|---|---|---|"
+    );
+    let mut profiles = Vec::new();
+    for algo in &trained {
+        let per_task = normalised(algo);
+        if per_task.is_empty() {
+            continue;
+        }
+        let pooled: Vec<f64> = per_task.iter().flatten().copied().collect();
+        let strata: Vec<&[f64]> = per_task.iter().map(Vec::as_slice).collect();
+        let iqm = match bootstrap.iqm_interval(&strata) {
+            Ok(i) => {
+                let _ = writeln!(csv, "iqm_normalised,{algo},,{},{},{},{}", strata.len(), i.estimate, i.lower, i.upper);
+                fmt_interval(&i)
+            }
+            Err(e) => format!(
+                "{:.3} (no interval: {})",
+                stats::iqm(&pooled).unwrap_or_default(),
+                super::significance::why_not(&e)
+            ),
+        };
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.3} | {iqm} |",
+            published::algo_label(algo),
+            strata.len(),
+            pooled.len(),
+            stats::mean(&pooled).unwrap_or_default()
+        );
+        profiles.push((algo.to_string(), per_task));
+    }
+
+    let _ = writeln!(
+        md,
+        "\n## Probability of improvement P(X > Y) (raw scores, per task, averaged over tasks)\n\n\
+         | X | Y | tasks | P(X > Y) [95 % CI] |\n|---|---|---|---|"
+    );
+    for x in CIM_ALGOS {
+        for y in REFERENCES {
+            let pairs: Vec<(Vec<f64>, Vec<f64>)> = cells
+                .tasks
+                .iter()
+                .map(|t| (cells.get(t, x).seed_means, cells.get(t, y).seed_means))
+                .filter(|(a, b)| !a.is_empty() && !b.is_empty())
+                .collect();
+            let refs: Vec<(&[f64], &[f64])> = pairs.iter().map(|(a, b)| (a.as_slice(), b.as_slice())).collect();
+            let cell = match probability_of_improvement_interval(&refs, bootstrap) {
+                Some(i) => {
+                    let _ = writeln!(csv, "probability_of_improvement,{x},{y},{},{},{},{}", refs.len(), i.estimate, i.lower, i.upper);
+                    fmt_interval(&i)
+                }
+                None => "no task with finished runs of both".into(),
+            };
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {cell} |",
+                published::algo_label(x),
+                published::algo_label(y),
+                refs.len()
+            );
+        }
+    }
+
+    let figure = if profiles.is_empty() {
+        let _ = writeln!(md, "\nNo task could be normalised: no performance profile.");
+        None
+    } else {
+        let all: Vec<f64> = profiles.iter().flat_map(|(_, p)| p.iter().flatten().copied()).collect();
+        let lo = all.iter().copied().fold(0.0f64, f64::min);
+        let hi = all.iter().copied().fold(1.0f64, f64::max);
+        let taus: Vec<f64> = (0..=200).map(|i| lo + (hi - lo) * i as f64 / 200.0).collect();
+        let series = profiles
+            .iter()
+            .map(|(algo, per_task)| {
+                let strata: Vec<&[f64]> = per_task.iter().map(Vec::as_slice).collect();
+                let fractions = performance_profile(&strata, &taus);
+                BandSeries {
+                    name: published::algo_label(algo).to_string(),
+                    colour: figures::algo_colour(algo),
+                    points: taus.iter().zip(fractions).map(|(t, f)| (*t, f, 0.0)).collect(),
+                }
+            })
+            .collect();
+        let plot = BandPlot {
+            title: format!("Performance profiles — {profile}: fraction of runs with normalised score > τ"),
+            x_label: "τ (normalised score: 0 = worse baseline, 1 = better baseline)".into(),
+            y_label: "fraction of runs > τ".into(),
+            series,
+        };
+        let files = figures::save(&plot, &out.join("fig_performance_profiles"))?;
+        let _ = writeln!(
+            md,
+            "\n## Performance profiles\n\n[png](fig_performance_profiles.png) ([svg](fig_performance_profiles.svg)): \
+             for each τ, the fraction of each algorithm's runs whose normalised score exceeds τ, averaged over the \
+             normalised tasks."
+        );
+        Some(files)
+    };
+    Ok(Answer { markdown: md, csv, figure })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn probability_of_improvement_by_hand() {
+        // Task 1: x = {3, 1}, y = {2, 2}: pairs (3>2, 3>2, 1<2, 1<2) → 2/4 = 0.5.
+        // Task 2: x = {5}, y = {5, 4}: (tie ½, win 1) → 1.5/2 = 0.75. Mean over tasks: 0.625.
+        let t1 = ([3.0, 1.0], [2.0, 2.0]);
+        let t2 = ([5.0], [5.0, 4.0]);
+        assert_eq!(pair_probability(&t1.0, &t1.1), Some(0.5));
+        assert_eq!(pair_probability(&t2.0, &t2.1), Some(0.75));
+        let tasks: Vec<(&[f64], &[f64])> = vec![(&t1.0, &t1.1), (&t2.0, &t2.1), (&[], &[1.0])];
+        assert_eq!(probability_of_improvement(&tasks), Some(0.625));
+        // The interval contains the estimate and stays in [0, 1]; X always better ⇒ [1, 1].
+        let b = Bootstrap::new(2000, 0.95, 7).unwrap();
+        let i = probability_of_improvement_interval(&tasks, &b).unwrap();
+        assert_eq!(i.estimate, 0.625);
+        assert!(0.0 <= i.lower && i.lower <= 0.625 && 0.625 <= i.upper && i.upper <= 1.0, "{i:?}");
+        let sure: Vec<(&[f64], &[f64])> = vec![(&[9.0, 8.0], &[1.0, 2.0])];
+        let i = probability_of_improvement_interval(&sure, &b).unwrap();
+        assert_eq!((i.estimate, i.lower, i.upper), (1.0, 1.0, 1.0));
+        assert_eq!(probability_of_improvement_interval(&[(&[], &[])], &b), None);
+    }
+
+    #[test]
+    fn performance_profile_by_hand() {
+        // Task A: {0.2, 0.6, 1.0, 1.4}; task B: {0.5, 1.5}.
+        // τ = 0.5: A 3/4 (0.6, 1.0, 1.4), B 1/2 (1.5; 0.5 is not above) → 0.625.
+        // τ = 1.0: A 1/4, B 1/2 → 0.375. τ = −1: everything → 1. τ = 2: nothing → 0.
+        let a = [0.2, 0.6, 1.0, 1.4];
+        let b = [0.5, 1.5];
+        let p = performance_profile(&[&a, &b, &[]], &[0.5, 1.0, -1.0, 2.0]);
+        assert_eq!(p, [0.625, 0.375, 1.0, 0.0]);
+    }
+
+    #[test]
+    fn normalisers_and_the_degenerate_denominator() {
+        // Hopper-like: random 17.1, zero 116.4 → 116.4 is 1, 17.1 is 0, 66.75 is 0.5.
+        let n = Normaliser::from_baselines(Some(17.1), Some(116.4));
+        assert_eq!(n.apply(116.4), Some(1.0));
+        assert_eq!(n.apply(17.1), Some(0.0));
+        assert!((n.apply(66.75).unwrap() - 0.5).abs() < 1e-12);
+        // Reacher-like (zero better than random, both negative): lower −102, upper −29.
+        let n = Normaliser::from_baselines(Some(-102.0), Some(-29.0));
+        assert_eq!(n.apply(-29.0), Some(1.0));
+        // Indistinguishable baselines (range 0.5 < 1 % of 100) and a missing one are left out, by name.
+        for n in [
+            Normaliser::from_baselines(Some(100.0), Some(100.5)),
+            Normaliser::from_baselines(Some(0.0), Some(0.0)),
+            Normaliser::from_baselines(None, Some(3.0)),
+        ] {
+            assert!(matches!(n, Normaliser::Degenerate(_)), "{n:?}");
+            assert_eq!(n.apply(1.0), None);
+        }
+    }
+}

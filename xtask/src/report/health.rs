@@ -1,0 +1,190 @@
+//! Per-run health flags and both evaluation modes side by side.
+//!
+//! Flags, per trained run, from its binned logs and its evaluation (thresholds and why):
+//! - **σ collapsed**: the final geometric-mean σ (from the last bin's mean entropy) is below [`SIGMA_COLLAPSED`] = 0.05.
+//!   Every task's action half-range is ≥ 0.4 (1 for all but Humanoid), so such a policy no longer explores.
+//! - **σ exploded**: the final σ is above [`SIGMA_EXPLODED`] = 2, twice a unit action half-range: most sampled actions
+//!   land outside the box and are clipped, so training samples barely depend on the mean.
+//! - **σ at its bound**: within [`BOUND_SLACK`] = 2 % of a bound of its parametrisation: the floor `sigma_min` of
+//!   `softplus` (where σ's gradient vanishes, so the floor is absorbing), or `softplus(±1)` = 0.313 / 1.313 of
+//!   `softplus-tanh`. `state-independent` log-std has no bound.
+//! - **KL > 1**: some update's KL (either direction) exceeds 1 nat, ten times PPO-KL's d_targ = 0.1: the update left
+//!   any trust region; the count of such updates is shown.
+//! - **saturated**: more than [`SATURATED`] = 50 % of the action components of the Table-3 evaluation at a bound
+//!   (a bang-bang policy; the mean action of μ = max·tanh(·) only gets there with huge pre-activations).
+
+use std::fmt::Write as _;
+
+use super::load::Run;
+use super::published;
+use super::stats;
+use super::table::Cells;
+
+/// See the module docs.
+pub const SIGMA_COLLAPSED: f64 = 0.05;
+/// See the module docs.
+pub const SIGMA_EXPLODED: f64 = 2.0;
+/// See the module docs.
+pub const BOUND_SLACK: f64 = 0.02;
+/// See the module docs.
+pub const SATURATED: f64 = 0.5;
+
+/// softplus(x) = ln(1 + eˣ).
+fn softplus(x: f64) -> f64 {
+    x.exp().ln_1p()
+}
+
+fn unquote(v: &str) -> &str {
+    v.trim_matches('"')
+}
+
+/// The bounds of σ of a run's parametrisation, from its config.
+fn sigma_bounds(run: &Run) -> Vec<f64> {
+    match run.config.get("policy.std").map(|v| unquote(v)) {
+        Some("softplus") => run
+            .config
+            .get("policy.sigma_min")
+            .and_then(|v| v.parse::<f64>().ok())
+            .filter(|m| *m > 0.0)
+            .into_iter()
+            .collect(),
+        Some("softplus-tanh") => vec![softplus(-1.0), softplus(1.0)],
+        _ => Vec::new(),
+    }
+}
+
+/// The final geometric-mean σ implied by the last bin's mean entropy (diagonal Gaussian).
+pub fn final_sigma(run: &Run) -> Option<f64> {
+    let entropy = run.binned.metrics.as_ref()?.columns.get("entropy")?;
+    let last = entropy.mean.iter().rev().flatten().next()?;
+    let n = run.info.as_ref()?.act_dim?.max(1) as f64;
+    Some((last / n - 0.5 * (2.0 * std::f64::consts::PI).ln() - 0.5).exp())
+}
+
+/// The health flags of one run.
+pub fn flags(run: &Run) -> Vec<String> {
+    let mut out = Vec::new();
+    if let Some(sigma) = final_sigma(run) {
+        if sigma < SIGMA_COLLAPSED {
+            out.push("σ collapsed".to_string());
+        }
+        if sigma > SIGMA_EXPLODED {
+            out.push("σ exploded".to_string());
+        }
+        if sigma_bounds(run)
+            .iter()
+            .any(|b| (sigma - b).abs() <= BOUND_SLACK * b)
+        {
+            out.push("σ at its bound".to_string());
+        }
+    }
+    if let Some(c) = &run.binned.update_counts
+        && c.kl_above_limit > 0
+    {
+        out.push(format!("KL > 1 ({} updates)", c.kl_above_limit));
+    }
+    if let Some(s) = run.eval.as_ref().and_then(|e| e.saturated)
+        && s > SATURATED
+    {
+        out.push(format!("saturated ({:.0} %)", 100.0 * s));
+    }
+    out
+}
+
+fn max_kl(run: &Run) -> Option<f64> {
+    let m = run.binned.metrics.as_ref()?;
+    ["kl_old_new", "kl_new_old"]
+        .iter()
+        .filter_map(|c| m.columns.get(*c).map(|c| c.summary.max))
+        .reduce(f64::max)
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or("—".into(), |v| format!("{v:.digits$}"))
+}
+
+fn percent(v: Option<f64>) -> String {
+    v.map_or("—".into(), |v| format!("{:.1} %", 100.0 * v))
+}
+
+/// `health.md`: one line per trained run.
+pub fn markdown(profile: &str, runs: &[&Run]) -> (String, usize) {
+    let mut md = format!(
+        "# Run health — profile `{profile}`\n\n\
+         Thresholds (why: `xtask/src/report/health.rs`): σ collapsed < {SIGMA_COLLAPSED}, σ exploded > \
+         {SIGMA_EXPLODED}, σ at its bound within {:.0} % of the parametrisation's bound, KL > 1 in any update, \
+         saturated > {:.0} % of the action components of the Table-3 evaluation at a bound. σ is the geometric mean \
+         over action dimensions implied by the mean entropy of the last bin of updates.\n\n\
+         | Run | final σ | max KL | saturated (deterministic) | saturated (stochastic) | flags |\n|---|---|---|---|---|---|\n",
+        100.0 * BOUND_SLACK,
+        100.0 * SATURATED
+    );
+    let mut flagged = 0;
+    for run in runs.iter().filter(|r| r.binned.metrics.is_some()) {
+        let f = flags(run);
+        flagged += usize::from(!f.is_empty());
+        let sat = |det: bool| percent(run.eval.as_ref().and_then(|e| e.mode(det)).and_then(|m| m.saturated));
+        let _ = writeln!(
+            md,
+            "| `{}` | {} | {} | {} | {} | {} |",
+            run.key,
+            opt(final_sigma(run), 3),
+            max_kl(run).map_or("—".into(), |k| format!("{k:.3e}")),
+            sat(true),
+            sat(false),
+            if f.is_empty() { "ok".into() } else { format!("**{}**", f.join(", ")) }
+        );
+    }
+    (md, flagged)
+}
+
+/// `eval_modes.md`: both evaluation modes per task and algorithm (mean over seeds of the per-seed means).
+pub fn eval_modes(profile: &str, cells: &Cells, runs: &[&Run]) -> String {
+    let mut md = format!(
+        "# Both evaluation modes — profile `{profile}`\n\n\
+         Mean over seeds of each seed's mean test return, with the mean action (deterministic) and with sampled \
+         actions (stochastic); `*` marks the mode Table 3 uses (the profile's `eval.deterministic`). Runs whose \
+         eval.json predates the second mode count in its column only once `cargo xtask record` has added it.\n\n\
+         | Task | Algorithm | deterministic | stochastic | seeds with both |\n|---|---|---|---|---|\n"
+    );
+    for task in &cells.tasks {
+        for algo in &cells.algos {
+            let evals: Vec<_> = runs
+                .iter()
+                .filter(|r| &r.key.task == task && &r.key.algo == algo)
+                .filter_map(|r| r.eval.as_ref())
+                .collect();
+            if evals.is_empty() {
+                continue;
+            }
+            let column = |det: bool| {
+                let means: Vec<f64> = evals.iter().filter_map(|e| e.mode(det)).map(|m| m.mean).collect();
+                let primary = evals.iter().any(|e| e.deterministic.unwrap_or(true) == det);
+                stats::mean(&means).map_or("—".into(), |m| {
+                    format!("{m:.1}{} (n = {})", if primary { " *" } else { "" }, means.len())
+                })
+            };
+            let both = evals.iter().filter(|e| e.other_mode.is_some()).count();
+            let _ = writeln!(
+                md,
+                "| {} | {} | {} | {} | {both} |",
+                published::task_label(task),
+                published::algo_label(algo),
+                column(true),
+                column(false)
+            );
+        }
+    }
+    md
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn softplus_tanh_bounds() {
+        assert!((softplus(-1.0) - 0.31326).abs() < 1e-5);
+        assert!((softplus(1.0) - 1.31326).abs() < 1e-5);
+    }
+}

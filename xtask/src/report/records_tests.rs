@@ -1,0 +1,313 @@
+//! Reports from records: the same bytes as from the raw folders they came from; the committed results under
+//! `docs/results/<profile>/` are reproduced from their records (CI); a record that disagrees with its raw folder is
+//! an error naming both.
+
+use std::path::{Path, PathBuf};
+
+use agents::run_record::{RECORD_FILE, RunRecord};
+
+use super::{Args, generate};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("xtask-records-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A raw run folder with `updates` metrics rows and `episodes` episode rows whose numbers vary by run.
+fn write_raw(root: &Path, task: &str, algo: &str, seed: u64, returns: &[f64], rows: u64) {
+    let dir = root.join("paper").join(task).join(algo).join(format!("seed-{seed}"));
+    std::fs::create_dir_all(&dir).unwrap();
+    let trained = !matches!(algo, "random" | "zero");
+    let info = format!(
+        r#"{{"profile": "paper", "task": "{task}", "algo": "{algo}", "seed": {seed}, "obs_dim": 11, "act_dim": 3,
+ "mujoco_version": "2.2.2", "episode_cap": 120, "train_episodes": {rows}, "wall_time_s": 1.5, "env_steps": 720,
+ "updates": {rows}, "finished": true, "machine": "test-vm"}}"#
+    );
+    std::fs::write(dir.join("run.json"), info).unwrap();
+    let n = returns.len() as f64;
+    let mean = returns.iter().sum::<f64>() / n;
+    let std = (returns.iter().map(|r| (r - mean) * (r - mean)).sum::<f64>() / n).sqrt();
+    let stochastic: Vec<f64> = returns.iter().map(|r| r * 0.9 + 1.0).collect();
+    let list = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(", ");
+    std::fs::write(
+        dir.join("eval.json"),
+        format!(
+            r#"{{"episodes": {}, "deterministic": true, "mean": {mean:?}, "std": {std:?}, "returns": [{}],
+ "saturated": 0.{seed}5, "other_mode": {{"episodes": {}, "deterministic": false, "mean": {:?}, "std": 1.0,
+ "returns": [{}], "saturated": 0.7}}}}"#,
+            returns.len(),
+            list(returns),
+            returns.len(),
+            stochastic.iter().sum::<f64>() / n,
+            list(&stochastic)
+        ),
+    )
+    .unwrap();
+    if !trained {
+        return;
+    }
+    std::fs::write(
+        dir.join("config.toml"),
+        format!(
+            "profile = \"paper\"\ntask = \"{task}\"\nalgo = \"{algo}\"\nseed = {seed}\n[policy]\nstd = \"softplus\"\nsigma_min = 0.001\n\n[facts]\nobs_dim = 11\nact_dim = 3\nmujoco_version = \"2.2.2\"\n"
+        ),
+    )
+    .unwrap();
+    let mut episodes = String::from("episode,env_steps,return,length,terminated\n");
+    let mut metrics = String::from(
+        "update,episodes,env_steps,mean_train_return,surrogate,kl_old_new,kl_new_old,delta_kl,theorem1_bound,cim2_params,cim2_outputs,beta,alpha,entropy,value_loss,explained_variance,clip_fraction,wall_time_s\n",
+    );
+    for u in 0..rows {
+        let x = (u as f64 * 0.37 + seed as f64).sin();
+        episodes.push_str(&format!("{u},{},{},120,{}\n", 120 * (u + 1), 100.0 + 50.0 * x, u % 3 == 0));
+        let beta = if algo == "ppo-kl" { "1.5" } else { "" };
+        // Entropy −9 over 3 dimensions: σ = exp(−3 − ½ ln 2π − ½) ≈ 0.012, a collapsed σ.
+        metrics.push_str(&format!(
+            "{u},{},{},{},{},{},{},{},0.9,0.0,0.0,{beta},,-9.0,0.5,0.1,0.0,{u}.5\n",
+            u + 1,
+            120 * (u + 1),
+            if u % 2 == 0 { format!("{}", 90.0 + x) } else { String::new() },
+            0.1 + 0.05 * x,
+            0.02 + 0.01 * x * x + if u == 7 { 2.0 } else { 0.0 },
+            0.015,
+            0.005 + 0.01 * x * x,
+        ));
+    }
+    std::fs::write(dir.join("episodes.csv"), episodes).unwrap();
+    std::fs::write(dir.join("metrics.csv"), metrics).unwrap();
+}
+
+fn fixture(root: &Path) {
+    for (i, algo) in ["ppo-kl", "ppo-clip", "ppo-cim", "ppo-cim-1", "ppo-cim-2"].iter().enumerate() {
+        for task in ["hopper", "swimmer"] {
+            for seed in 0..3u64 {
+                let base = 100.0 + 10.0 * i as f64 + 3.0 * seed as f64;
+                write_raw(root, task, algo, seed, &[base, base + 7.25, base - 1.0 / 3.0], 450);
+            }
+        }
+    }
+    write_raw(root, "hopper", "random", 0, &[17.0, 18.5], 0);
+    write_raw(root, "hopper", "zero", 0, &[116.0, 117.0], 0);
+    // Swimmer's baselines are indistinguishable: its normaliser is degenerate.
+    write_raw(root, "swimmer", "random", 0, &[0.0, 0.0], 0);
+    write_raw(root, "swimmer", "zero", 0, &[0.0, 0.0], 0);
+}
+
+fn run_dirs(root: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        if d.join("run.json").is_file() {
+            out.push(d);
+            continue;
+        }
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+/// Converts every raw folder under `raw` into a records tree under `tree`; returns the largest record's size.
+fn convert(raw: &Path, tree: &Path) -> usize {
+    let mut largest = 0;
+    for dir in run_dirs(raw) {
+        let record = RunRecord::from_run_dir(&dir, None).unwrap();
+        let target = record.tree_dir(tree);
+        record.write(&target).unwrap();
+        largest = largest.max(std::fs::metadata(target.join(RECORD_FILE)).unwrap().len() as usize);
+    }
+    largest
+}
+
+fn report(results: &Path, out: &Path) {
+    generate(&Args {
+        results: vec![results.to_path_buf()],
+        out: Some(out.to_path_buf()),
+        grid: 8,
+        resamples: 300,
+        ..Args::default()
+    })
+    .unwrap();
+}
+
+const COMPARED: [&str; 7] = [
+    "table3.csv",
+    "stats.csv",
+    "verdicts.md",
+    "answer.md",
+    "answer.csv",
+    "health.md",
+    "eval_modes.md",
+];
+
+#[test]
+fn the_report_from_records_equals_the_report_from_raw_folders() {
+    let raw = scratch("raw");
+    let tree = scratch("tree");
+    let (out_raw, out_rec) = (scratch("out-raw"), scratch("out-rec"));
+    fixture(&raw);
+    let largest = convert(&raw, &tree);
+    assert!(largest < 40_000, "a 450-row record takes {largest} bytes");
+    report(&raw, &out_raw);
+    report(&tree, &out_rec);
+    for name in COMPARED {
+        let a = std::fs::read_to_string(out_raw.join(name)).unwrap();
+        let b = std::fs::read_to_string(out_rec.join(name)).unwrap();
+        assert_eq!(a, b, "{name} differs between raw folders and records");
+    }
+    // The health flags see the collapsed σ, the KL spike of update 7 and the saturated stochastic mode's numbers.
+    let health = std::fs::read_to_string(out_rec.join("health.md")).unwrap();
+    assert!(health.contains("σ collapsed") && health.contains("KL > 1 (1 updates)"), "{health}");
+    assert!(health.contains("70.0 %"), "{health}");
+    let answer = std::fs::read_to_string(out_rec.join("answer.md")).unwrap();
+    assert!(answer.contains("left out: the baselines are indistinguishable"), "{answer}");
+    // PPO-CIM-2's every run beats PPO-KL's on both tasks: P = 1 with the interval [1, 1].
+    let csv = std::fs::read_to_string(out_rec.join("answer.csv")).unwrap();
+    assert!(
+        csv.lines().any(|l| l == "probability_of_improvement,ppo-cim-2,ppo-kl,2,1,1,1"),
+        "{csv}"
+    );
+    assert!(out_rec.join("fig_performance_profiles.svg").is_file());
+    let modes = std::fs::read_to_string(out_rec.join("eval_modes.md")).unwrap();
+    assert!(modes.contains(" * (n = 3)"), "{modes}");
+
+    // Raw folders and records of the same runs merge; one changed record is an error naming both.
+    generate(&Args {
+        results: vec![raw.clone(), tree.clone()],
+        out: Some(scratch("out-both")),
+        grid: 8,
+        resamples: 50,
+        ..Args::default()
+    })
+    .unwrap();
+    let victim = tree.join("paper/hopper/ppo-clip/seed-1").join(RECORD_FILE);
+    let mut record = RunRecord::read(&victim).unwrap();
+    record.eval.as_mut().unwrap().returns[0] += 0.5;
+    record.write(victim.parent().unwrap()).unwrap();
+    let err = generate(&Args {
+        results: vec![raw.clone(), tree.clone()],
+        out: Some(scratch("out-bad")),
+        grid: 8,
+        resamples: 50,
+        ..Args::default()
+    })
+    .unwrap_err()
+    .to_string();
+    assert!(
+        err.contains("seed-1/record.json") && err.contains("disagree") && err.contains("evaluation"),
+        "{err}"
+    );
+    for d in [raw, tree, out_raw, out_rec] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+/// Rebuilds the report of a committed profile folder from its records into `scratch` and returns the files of
+/// `table3.csv` and `stats.csv` that differ from the committed ones; `None` when the folder holds no record.
+fn check_committed(profile_dir: &Path, scratch_dir: &Path) -> Option<Vec<String>> {
+    let has_record = run_dirs_with_records(profile_dir);
+    if !has_record {
+        return None;
+    }
+    report(profile_dir, scratch_dir);
+    let mut differ = Vec::new();
+    for name in ["table3.csv", "stats.csv"] {
+        let committed = std::fs::read_to_string(profile_dir.join(name)).unwrap_or_default();
+        let rebuilt = std::fs::read_to_string(scratch_dir.join(name)).unwrap_or_default();
+        if committed != rebuilt {
+            differ.push(name.to_string());
+        }
+    }
+    Some(differ)
+}
+
+fn run_dirs_with_records(root: &Path) -> bool {
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        if d.join(RECORD_FILE).is_file() {
+            return true;
+        }
+        if let Ok(entries) = std::fs::read_dir(&d) {
+            stack.extend(entries.flatten().map(|e| e.path()).filter(|p| p.is_dir()));
+        }
+    }
+    false
+}
+
+/// CI: every committed profile under `docs/results/` that holds records reproduces its table3.csv and stats.csv.
+/// The bootstrap settings must be the report's defaults for that (the committed files were made with them); the
+/// check itself is exercised on a fixture below.
+#[test]
+fn committed_results_are_reproduced_from_their_records() {
+    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/results");
+    let Ok(entries) = std::fs::read_dir(&docs) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let dir = entry.path();
+        if !dir.is_dir() {
+            continue;
+        }
+        let out = scratch(&format!("committed-{}", entry.file_name().to_string_lossy()));
+        let differ = check_committed_with_defaults(&dir, &out);
+        assert_eq!(differ, Some(Vec::new()).filter(|_| differ.is_some()), "{}", dir.display());
+        let _ = std::fs::remove_dir_all(out);
+    }
+}
+
+fn check_committed_with_defaults(profile_dir: &Path, out: &Path) -> Option<Vec<String>> {
+    if !run_dirs_with_records(profile_dir) {
+        return None;
+    }
+    generate(&Args {
+        results: vec![profile_dir.to_path_buf()],
+        out: Some(out.to_path_buf()),
+        ..Args::default()
+    })
+    .unwrap();
+    Some(
+        ["table3.csv", "stats.csv"]
+            .iter()
+            .filter(|n| {
+                std::fs::read_to_string(profile_dir.join(n)).ok()
+                    != std::fs::read_to_string(out.join(n)).ok()
+            })
+            .map(|n| n.to_string())
+            .collect(),
+    )
+}
+
+#[test]
+fn the_committed_results_check_works_on_a_fixture() {
+    let raw = scratch("fixture-raw");
+    let committed = scratch("fixture-docs");
+    fixture(&raw);
+    let profile_dir = committed.join("paper");
+    convert(&raw, &committed);
+    // What the lead commits: the report's files beside the records.
+    let first = scratch("fixture-first");
+    report(&profile_dir, &first);
+    for name in ["table3.csv", "stats.csv"] {
+        std::fs::copy(first.join(name), profile_dir.join(name)).unwrap();
+    }
+    assert_eq!(check_committed(&profile_dir, &scratch("fixture-a")), Some(Vec::new()));
+    // An edited committed table is caught; a folder without records is not checked.
+    let table = profile_dir.join("table3.csv");
+    let text = std::fs::read_to_string(&table).unwrap();
+    std::fs::write(&table, text.replacen("paper", "papr", 1)).unwrap();
+    assert_eq!(
+        check_committed(&profile_dir, &scratch("fixture-b")),
+        Some(vec!["table3.csv".to_string()])
+    );
+    assert_eq!(check_committed(&scratch("fixture-empty"), &scratch("fixture-c")), None);
+    for d in [raw, committed, first] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
