@@ -30,7 +30,9 @@ pub struct Args {
 pub fn run(args: &Args) -> anyhow::Result<()> {
     if let Some(v) = &args.variant {
         if v.is_empty() || v.contains(['/', '\\', '@']) || v.starts_with('.') {
-            bail!("--variant `{v}`: must be a non-empty folder-name part without `/`, `\\`, `@` or a leading `.`");
+            bail!(
+                "--variant `{v}`: must be a non-empty folder-name part without `/`, `\\`, `@` or a leading `.`"
+            );
         }
     }
     for dir in &args.run {
@@ -65,7 +67,11 @@ pub fn record_of_finished(dir: &Path, variant: Option<String>) -> anyhow::Result
     Ok(record)
 }
 
-fn write_record(dir: &Path, variant: Option<String>, into: Option<&Path>) -> anyhow::Result<PathBuf> {
+fn write_record(
+    dir: &Path,
+    variant: Option<String>,
+    into: Option<&Path>,
+) -> anyhow::Result<PathBuf> {
     let record = record_of_finished(dir, variant)?;
     let target = match into {
         Some(root) => record.tree_dir(root),

@@ -6,12 +6,14 @@
 //! resumes from its checkpoint, and nothing finished is ever rewritten. `--shard i/n` runs one disjoint slice of the
 //! grid so that a cluster can share it out (see `cargo xtask slurm`).
 //!
-//! **Records.** `--records DIR` (repeatable) names records trees (`DIR/<profile>/<task>/<algo>/seed-<n>/record.json`,
-//! e.g. the committed `docs/results`): a run whose record is there counts as finished, so a fresh machine continues
-//! a grid where the records leave off, and the report at the end reads the records beside the raw folders. A record
-//! whose configuration differs from the run's is an error naming the record and the key; so is a record that
-//! disagrees with a finished raw folder of the same run (naming both). Records are not read by default: a grid with
-//! other settings (`--episodes`, `--set`) must not silently count the committed runs as its own.
+//! **Records.** A run whose `record.json` exists under the results root or under a `--records DIR` tree
+//! (repeatable; laid out `DIR/<profile>/<task>/<algo>/seed-<n>/record.json`, e.g. the committed `docs/results`)
+//! counts as finished, so a fresh machine continues a grid where the records leave off, and the report at the end
+//! reads the records beside the raw folders. A record whose configuration differs from the run's is an error naming
+//! the record and the key; so is a record that disagrees with a finished raw folder of the same run (naming both).
+//! `--records` has no default: a grid with other settings (`--episodes`, `--set`) must not be stopped, or silently
+//! completed, by the committed runs of the profile's defaults.
+//!
 
 use std::collections::VecDeque;
 use std::path::PathBuf;
@@ -239,11 +241,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Whether `run` has a record under one of the plan's records trees. A record of another configuration, or one that
-/// disagrees with the run's finished raw folder, is an error naming the paths.
+/// Whether `run` has a record under the results root or one of the plan's records trees. A record of another
+/// configuration, or one that disagrees with the run's finished raw folder, is an error naming the paths.
 fn check_records(plan: &Plan, run: &RunSpec) -> anyhow::Result<bool> {
     let mut found = false;
-    for root in &plan.records {
+    let raw_dir = run.dir(&plan.results);
+    for root in std::iter::once(&plan.results).chain(&plan.records) {
         let path = run.dir(root).join(agents::run_record::RECORD_FILE);
         if !path.is_file() {
             continue;
@@ -268,8 +271,8 @@ fn check_records(plan: &Plan, run: &RunSpec) -> anyhow::Result<bool> {
                 );
             }
         }
-        let raw_dir = run.dir(&plan.results);
-        if run.is_finished(&plan.results) {
+        // A record inside the raw folder itself was written from it by training; the report checks that pair.
+        if run.is_finished(&plan.results) && path.parent() != Some(raw_dir.as_path()) {
             let raw = agents::run_record::RunRecord::from_run_dir(&raw_dir, None)?;
             if let Some(what) = record.disagreement(&raw) {
                 bail!(

@@ -385,7 +385,9 @@ pub struct NormalizeConfig {
 pub struct EvalConfig {
     /// Number of test episodes (paper Table 3: 100).
     pub episodes: u32,
-    /// Act with the mean action (true) or sample (false).
+    /// The mode Table 3 prints and `eval.json` holds at its top level: the mean action (true) or sampled actions
+    /// (false). Every run is evaluated in both modes; the other one goes to `eval.json`'s `other_mode`. Each profile
+    /// states its choice and why (`profile.rs`, "Table-3 evaluation mode").
     pub deterministic: bool,
 }
 

@@ -14,6 +14,14 @@
 //! Under `released`, PPO-Clip and PPO-KL do not exist in the public code: they run with the released networks and
 //! batching and the paper's ε = 0.2 and β = 1, d_targ = 0.1 (T2).
 //!
+//! **Table-3 evaluation mode** (`eval.deterministic`). Every run is evaluated in both modes (`eval.json`: the mode
+//! below at the top level, the other one in `other_mode`, on the same initial states); this field only says which of
+//! the two Table 3 prints. The paper does not say. `paper` (and `quick`) use the mean action, an inference: it is the
+//! policy's own estimate and does not depend on the evaluation's noise draws; the authors' code samples actions while
+//! logging the returns its figures show, which is why the report prints the stochastic mode beside it. `released`
+//! keeps the mean action too, so that Table 3 compares the same statistic across profiles. `modern` uses the mean
+//! action as SB3's `evaluate_policy` does by default.
+//!
 //! **Modern CIM default.** Modern uses the output-space CIM (the released code's space; a parameter-space penalty is
 //! ill-suited to minibatch steps, and the output space is what the PPO trust region is about) with a Gaussian kernel
 //! of width σ = 1 and α = 5·n_actions. Why: for small element-wise changes δ the penalty is ≈ α·κ(0)·δ²/(2σ²)
@@ -140,7 +148,7 @@ pub fn paper(task: &str, algo: Algo, seed: u64) -> Config {
         cim,
         eval: EvalConfig {
             episodes: 100,       // S4 / Table 3: 100 test episodes
-            deterministic: true, // mean action (inf; the paper does not say)
+            deterministic: true, // Table 3 in the mean action (inf; the paper does not say; see the module docs)
         },
     }
 }
@@ -236,7 +244,7 @@ pub fn released(task: &str, algo: Algo, seed: u64) -> Config {
         cim,
         eval: EvalConfig {
             episodes: 100,
-            deterministic: true,
+            deterministic: true, // mean action: the same statistic as `paper` (module docs)
         },
     }
 }
@@ -319,7 +327,7 @@ pub fn modern(task: &str, algo: Algo, seed: u64, facts: TaskFacts) -> Config {
         },
         eval: EvalConfig {
             episodes: 100,
-            deterministic: true,
+            deterministic: true, // mean action: SB3 evaluate_policy's default
         },
     }
 }

@@ -398,6 +398,20 @@ mod tests {
     }
 
     #[test]
+    fn an_eval_json_from_before_both_modes_reads() {
+        let old = r#"{"episodes": 2, "deterministic": true, "mean": 1.5, "std": 0.5, "returns": [1.0, 2.0]}"#;
+        let eval: EvalResult = serde_json::from_str(old).unwrap();
+        assert_eq!(eval, EvalResult::from_returns(vec![1.0, 2.0], true));
+        assert_eq!(eval.mode(true), Some(&eval));
+        assert_eq!(eval.mode(false), None);
+        // Written back, it has the same fields as before (the new ones are left out when absent).
+        assert_eq!(
+            serde_json::to_string(&eval).unwrap(),
+            r#"{"episodes":2,"deterministic":true,"mean":1.5,"std":0.5,"returns":[1.0,2.0]}"#
+        );
+    }
+
+    #[test]
     fn metrics_row_has_every_column() {
         let row = MetricsRow::default();
         assert_eq!(

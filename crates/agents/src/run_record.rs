@@ -111,7 +111,8 @@ impl Series {
                 let vals: Vec<f64> = chunk.iter().flatten().copied().collect();
                 full &= vals.len() == chunk.len();
                 counts.push(vals.len() as u32);
-                means.push((!vals.is_empty()).then(|| vals.iter().sum::<f64>() / vals.len() as f64));
+                means
+                    .push((!vals.is_empty()).then(|| vals.iter().sum::<f64>() / vals.len() as f64));
             }
             out.insert(
                 (*name).to_owned(),
@@ -197,7 +198,10 @@ fn parse_csv(path: &Path, text: &str) -> Result<Table> {
         path: path.to_owned(),
         reason: format!("line {line}: {reason}"),
     };
-    let mut lines = text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty());
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .filter(|(_, l)| !l.trim().is_empty());
     let header: Vec<String> = match lines.next() {
         Some((_, l)) => l.split(',').map(|h| h.trim().to_owned()).collect(),
         None => return Err(bad(1, "no header".into())),
@@ -392,7 +396,9 @@ impl RunRecord {
         if id(self) != id(other) {
             return Some(format!("identity {:?} vs {:?}", id(self), id(other)));
         }
-        if let Some(d) = config_difference(self.config_toml.as_deref(), other.config_toml.as_deref()) {
+        if let Some(d) =
+            config_difference(self.config_toml.as_deref(), other.config_toml.as_deref())
+        {
             return Some(d);
         }
         match (&self.eval, &other.eval) {
@@ -404,13 +410,20 @@ impl RunRecord {
                         "evaluation: mean {} vs {} ({} mode)",
                         a.mean,
                         b.mean,
-                        if a.deterministic { "deterministic" } else { "stochastic" }
+                        if a.deterministic {
+                            "deterministic"
+                        } else {
+                            "stochastic"
+                        }
                     ));
                 }
                 if let (Some(x), Some(y)) = (&a.other_mode, &b.other_mode)
                     && x.returns != y.returns
                 {
-                    return Some(format!("evaluation (other mode): mean {} vs {}", x.mean, y.mean));
+                    return Some(format!(
+                        "evaluation (other mode): mean {} vs {}",
+                        x.mean, y.mean
+                    ));
                 }
             }
             _ => return Some("evaluation: one is finished, the other is not".into()),
@@ -421,13 +434,23 @@ impl RunRecord {
         if self.metrics != other.metrics || self.update_counts != other.update_counts {
             return Some("per-update diagnostics (metrics)".into());
         }
-        let counters = |r: &RunRecord| (r.info.train_episodes, r.info.env_steps, r.info.updates, r.info.finished);
+        let counters = |r: &RunRecord| {
+            (
+                r.info.train_episodes,
+                r.info.env_steps,
+                r.info.updates,
+                r.info.finished,
+            )
+        };
         if counters(self) != counters(other) {
-            return Some(format!("run.json counters {:?} vs {:?}", counters(self), counters(other)));
+            return Some(format!(
+                "run.json counters {:?} vs {:?}",
+                counters(self),
+                counters(other)
+            ));
         }
         None
     }
-
 }
 
 /// The first configuration key that differs between two `config.toml` texts, named.
@@ -450,7 +473,11 @@ fn first_key_difference(prefix: &str, a: &toml::Table, b: &toml::Table) -> Optio
     keys.sort();
     keys.dedup();
     for k in keys {
-        let name = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
+        let name = if prefix.is_empty() {
+            k.clone()
+        } else {
+            format!("{prefix}.{k}")
+        };
         match (a.get(k), b.get(k)) {
             (Some(toml::Value::Table(x)), Some(toml::Value::Table(y))) => {
                 if let Some(d) = first_key_difference(&name, x, y) {
@@ -458,7 +485,8 @@ fn first_key_difference(prefix: &str, a: &toml::Table, b: &toml::Table) -> Optio
                 }
             }
             (x, y) if x != y => {
-                let show = |v: Option<&toml::Value>| v.map_or("(absent)".to_owned(), |v| v.to_string());
+                let show =
+                    |v: Option<&toml::Value>| v.map_or("(absent)".to_owned(), |v| v.to_string());
                 return Some(format!("config key `{name}`: {} vs {}", show(x), show(y)));
             }
             _ => {}
@@ -476,14 +504,25 @@ mod tests {
         // 450 rows → width ⌈450/200⌉ = 3, 150 bins, the last full; a column with empty cells stores its counts.
         let values: Vec<Option<f64>> = (0..450).map(|i| Some(i as f64)).collect();
         let sparse: Vec<Option<f64>> = (0..450).map(|i| (i % 2 == 0).then_some(1.0)).collect();
-        let s = Series::bin(450, &[("x", values), ("y", sparse), ("none", vec![None; 450])]);
+        let s = Series::bin(
+            450,
+            &[("x", values), ("y", sparse), ("none", vec![None; 450])],
+        );
         assert_eq!((s.rows, s.width), (450, 3));
         let x = &s.columns["x"];
         assert_eq!(x.mean.len(), 150);
         assert_eq!(x.mean[0], Some(1.0)); // (0 + 1 + 2) / 3
         assert_eq!(x.n, None);
         assert_eq!(s.counts(x)[149], 3);
-        assert_eq!(x.summary, Summary { n: 450, mean: 224.5, min: 0.0, max: 449.0 });
+        assert_eq!(
+            x.summary,
+            Summary {
+                n: 450,
+                mean: 224.5,
+                min: 0.0,
+                max: 449.0
+            }
+        );
         let y = &s.columns["y"];
         assert_eq!(y.n.as_ref().unwrap()[..2], [2, 1]); // rows 0,2 | 4
         assert!(!s.columns.contains_key("none"));
@@ -496,13 +535,24 @@ mod tests {
     fn share_and_kl_counts() {
         let text = "update,surrogate,delta_kl,kl_old_new,kl_new_old,wall_time_s\n0,1,3,0.5,2,0.1\n1,0,0,0.1,0.1,0.2\n2,1,1,,,0.3\n";
         let (s, c) = bin_metrics(Path::new("m.csv"), text).unwrap();
-        assert_eq!(c, UpdateCounts { kl_above_limit: 1, share_above_claim: 0 });
+        assert_eq!(
+            c,
+            UpdateCounts {
+                kl_above_limit: 1,
+                share_above_claim: 0
+            }
+        );
         let share = &s.columns["delta_kl_share"];
         assert_eq!(share.summary.n, 2); // the all-zero update has no share
         assert_eq!(share.summary.mean, (0.75 + 0.5) / 2.0);
         assert!(!s.columns.contains_key("wall_time_s"));
-        let err = bin_metrics(Path::new("m.csv"), "a,b\n1,x\n").unwrap_err().to_string();
-        assert!(err.contains("m.csv") && err.contains("line 2") && err.contains("`b`"), "{err}");
+        let err = bin_metrics(Path::new("m.csv"), "a,b\n1,x\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("m.csv") && err.contains("line 2") && err.contains("`b`"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -104,7 +104,10 @@ fn a_record_round_trips_and_matches_its_raw_folder() {
     let path = dir.join(RECORD_FILE);
     let stored = RunRecord::read(&path).unwrap();
     let rebuilt = RunRecord::from_run_dir(&dir, None).unwrap();
-    assert_eq!(stored, rebuilt, "the record written by training is the folder's record");
+    assert_eq!(
+        stored, rebuilt,
+        "the record written by training is the folder's record"
+    );
     assert_eq!(stored.disagreement(&rebuilt), None);
     // Round trip through the file, exactly (float_roundtrip).
     let text = std::fs::read_to_string(&path).unwrap();
@@ -116,7 +119,13 @@ fn a_record_round_trips_and_matches_its_raw_folder() {
     assert_eq!(stored.eval, Some(eval_json(&dir)));
     assert!(stored.config_toml.as_deref().unwrap().contains("[facts]"));
     let metrics = stored.metrics.as_ref().unwrap();
-    for column in ["kl_old_new", "kl_new_old", "delta_kl", "delta_kl_share", "theorem1_bound"] {
+    for column in [
+        "kl_old_new",
+        "kl_new_old",
+        "delta_kl",
+        "delta_kl_share",
+        "theorem1_bound",
+    ] {
         assert!(metrics.columns.contains_key(column), "{column}");
     }
     assert!(metrics.columns.contains_key("alpha") && !metrics.columns.contains_key("beta"));
@@ -124,7 +133,12 @@ fn a_record_round_trips_and_matches_its_raw_folder() {
     // A changed result is a named disagreement; so is another configuration.
     let mut changed = stored.clone();
     changed.eval.as_mut().unwrap().returns[0] += 1.0;
-    assert!(changed.disagreement(&stored).unwrap().contains("evaluation"));
+    assert!(
+        changed
+            .disagreement(&stored)
+            .unwrap()
+            .contains("evaluation")
+    );
     let mut other_config = stored.clone();
     other_config.config_toml = Some(
         other_config
@@ -143,7 +157,10 @@ fn a_record_round_trips_and_matches_its_raw_folder() {
     let bad = dir.join("bad.json");
     std::fs::write(&bad, "{\"format\": \"x\", \"version\": 1}").unwrap();
     let err = RunRecord::read(&bad).unwrap_err().to_string();
-    assert!(err.contains("bad.json") && err.contains("not a run record"), "{err}");
+    assert!(
+        err.contains("bad.json") && err.contains("not a run record"),
+        "{err}"
+    );
     std::fs::write(&bad, text.replacen("\"version\":1", "\"version\":99", 1)).unwrap();
     let err = RunRecord::read(&bad).unwrap_err().to_string();
     assert!(err.contains("version 99"), "{err}");

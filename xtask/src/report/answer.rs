@@ -56,7 +56,9 @@ impl Normaliser {
     /// From the two baselines' mean scores (see the module docs for the degenerate case).
     pub fn from_baselines(random: Option<f64>, zero: Option<f64>) -> Self {
         let (Some(r), Some(z)) = (random, zero) else {
-            return Self::Degenerate("a baseline (random or zero action) has no finished run".into());
+            return Self::Degenerate(
+                "a baseline (random or zero action) has no finished run".into(),
+            );
         };
         let (lower, upper) = (r.min(z), r.max(z));
         let floor = (0.01 * lower.abs().max(upper.abs())).max(1e-9);
@@ -133,8 +135,16 @@ pub fn probability_of_improvement_interval(
         xs.clear();
         ys.clear();
         for (x, y) in &tasks {
-            xs.push((0..x.len()).map(|_| x[rng.random_range(0..x.len())]).collect());
-            ys.push((0..y.len()).map(|_| y[rng.random_range(0..y.len())]).collect());
+            xs.push(
+                (0..x.len())
+                    .map(|_| x[rng.random_range(0..x.len())])
+                    .collect(),
+            );
+            ys.push(
+                (0..y.len())
+                    .map(|_| y[rng.random_range(0..y.len())])
+                    .collect(),
+            );
         }
         let pairs: Vec<(&[f64], &[f64])> = xs
             .iter()
@@ -182,7 +192,12 @@ fn fmt_interval(i: &Interval) -> String {
 }
 
 /// Normalisers, aggregate, probabilities of improvement and the profile figure of one profile's cells.
-pub fn write(profile: &str, out: &Path, cells: &Cells, bootstrap: &Bootstrap) -> anyhow::Result<Answer> {
+pub fn write(
+    profile: &str,
+    out: &Path,
+    cells: &Cells,
+    bootstrap: &Bootstrap,
+) -> anyhow::Result<Answer> {
     let mut md = format!(
         "# The answer page's statistics — profile `{profile}`\n\n\
          Scores are the Table-3 evaluation means of the finished runs (one per seed). Normalised: 0 = the worse, \
@@ -194,7 +209,10 @@ pub fn write(profile: &str, out: &Path, cells: &Cells, bootstrap: &Bootstrap) ->
         bootstrap.seed()
     );
     let mut csv = String::from("statistic,algo,reference,tasks,estimate,lower,upper\n");
-    let _ = writeln!(md, "## Normalisers\n\n| Task | random | zero | normaliser |\n|---|---|---|---|");
+    let _ = writeln!(
+        md,
+        "## Normalisers\n\n| Task | random | zero | normaliser |\n|---|---|---|---|"
+    );
     let mut normalisers = BTreeMap::new();
     for task in &cells.tasks {
         let r = cells.get(task, "random").mean();
@@ -205,7 +223,13 @@ pub fn write(profile: &str, out: &Path, cells: &Cells, bootstrap: &Bootstrap) ->
             Normaliser::Range { lower, upper } => format!("[{lower:.2}, {upper:.2}]"),
             Normaliser::Degenerate(why) => format!("left out: {why}"),
         };
-        let _ = writeln!(md, "| {} | {} | {} | {text} |", published::task_label(task), show(r), show(z));
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {text} |",
+            published::task_label(task),
+            show(r),
+            show(z)
+        );
         normalisers.insert(task.clone(), n);
     }
     let trained: Vec<&String> = cells
@@ -245,7 +269,14 @@ pub fn write(profile: &str, out: &Path, cells: &Cells, bootstrap: &Bootstrap) ->
         let strata: Vec<&[f64]> = per_task.iter().map(Vec::as_slice).collect();
         let iqm = match bootstrap.iqm_interval(&strata) {
             Ok(i) => {
-                let _ = writeln!(csv, "iqm_normalised,{algo},,{},{},{},{}", strata.len(), i.estimate, i.lower, i.upper);
+                let _ = writeln!(
+                    csv,
+                    "iqm_normalised,{algo},,{},{},{},{}",
+                    strata.len(),
+                    i.estimate,
+                    i.lower,
+                    i.upper
+                );
                 fmt_interval(&i)
             }
             Err(e) => format!(
@@ -278,10 +309,20 @@ pub fn write(profile: &str, out: &Path, cells: &Cells, bootstrap: &Bootstrap) ->
                 .map(|t| (cells.get(t, x).seed_means, cells.get(t, y).seed_means))
                 .filter(|(a, b)| !a.is_empty() && !b.is_empty())
                 .collect();
-            let refs: Vec<(&[f64], &[f64])> = pairs.iter().map(|(a, b)| (a.as_slice(), b.as_slice())).collect();
+            let refs: Vec<(&[f64], &[f64])> = pairs
+                .iter()
+                .map(|(a, b)| (a.as_slice(), b.as_slice()))
+                .collect();
             let cell = match probability_of_improvement_interval(&refs, bootstrap) {
                 Some(i) => {
-                    let _ = writeln!(csv, "probability_of_improvement,{x},{y},{},{},{},{}", refs.len(), i.estimate, i.lower, i.upper);
+                    let _ = writeln!(
+                        csv,
+                        "probability_of_improvement,{x},{y},{},{},{},{}",
+                        refs.len(),
+                        i.estimate,
+                        i.lower,
+                        i.upper
+                    );
                     fmt_interval(&i)
                 }
                 None => "no task with finished runs of both".into(),
@@ -300,10 +341,15 @@ pub fn write(profile: &str, out: &Path, cells: &Cells, bootstrap: &Bootstrap) ->
         let _ = writeln!(md, "\nNo task could be normalised: no performance profile.");
         None
     } else {
-        let all: Vec<f64> = profiles.iter().flat_map(|(_, p)| p.iter().flatten().copied()).collect();
+        let all: Vec<f64> = profiles
+            .iter()
+            .flat_map(|(_, p)| p.iter().flatten().copied())
+            .collect();
         let lo = all.iter().copied().fold(0.0f64, f64::min);
         let hi = all.iter().copied().fold(1.0f64, f64::max);
-        let taus: Vec<f64> = (0..=200).map(|i| lo + (hi - lo) * i as f64 / 200.0).collect();
+        let taus: Vec<f64> = (0..=200)
+            .map(|i| lo + (hi - lo) * i as f64 / 200.0)
+            .collect();
         let series = profiles
             .iter()
             .map(|(algo, per_task)| {
@@ -312,12 +358,18 @@ pub fn write(profile: &str, out: &Path, cells: &Cells, bootstrap: &Bootstrap) ->
                 BandSeries {
                     name: published::algo_label(algo).to_string(),
                     colour: figures::algo_colour(algo),
-                    points: taus.iter().zip(fractions).map(|(t, f)| (*t, f, 0.0)).collect(),
+                    points: taus
+                        .iter()
+                        .zip(fractions)
+                        .map(|(t, f)| (*t, f, 0.0))
+                        .collect(),
                 }
             })
             .collect();
         let plot = BandPlot {
-            title: format!("Performance profiles — {profile}: fraction of runs with normalised score > τ"),
+            title: format!(
+                "Performance profiles — {profile}: fraction of runs with normalised score > τ"
+            ),
             x_label: "τ (normalised score: 0 = worse baseline, 1 = better baseline)".into(),
             y_label: "fraction of runs > τ".into(),
             series,
@@ -331,7 +383,11 @@ pub fn write(profile: &str, out: &Path, cells: &Cells, bootstrap: &Bootstrap) ->
         );
         Some(files)
     };
-    Ok(Answer { markdown: md, csv, figure })
+    Ok(Answer {
+        markdown: md,
+        csv,
+        figure,
+    })
 }
 
 #[cfg(test)]
@@ -352,7 +408,10 @@ mod tests {
         let b = Bootstrap::new(2000, 0.95, 7).unwrap();
         let i = probability_of_improvement_interval(&tasks, &b).unwrap();
         assert_eq!(i.estimate, 0.625);
-        assert!(0.0 <= i.lower && i.lower <= 0.625 && 0.625 <= i.upper && i.upper <= 1.0, "{i:?}");
+        assert!(
+            0.0 <= i.lower && i.lower <= 0.625 && 0.625 <= i.upper && i.upper <= 1.0,
+            "{i:?}"
+        );
         let sure: Vec<(&[f64], &[f64])> = vec![(&[9.0, 8.0], &[1.0, 2.0])];
         let i = probability_of_improvement_interval(&sure, &b).unwrap();
         assert_eq!((i.estimate, i.lower, i.upper), (1.0, 1.0, 1.0));

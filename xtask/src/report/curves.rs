@@ -130,7 +130,11 @@ pub fn write_fig5(
                 })
                 .collect();
             let band = mean_band(&curves);
-            let xs = per_seed.iter().min_by_key(|p| p.len()).cloned().unwrap_or_default();
+            let xs = per_seed
+                .iter()
+                .min_by_key(|p| p.len())
+                .cloned()
+                .unwrap_or_default();
             let points = figures::thin_indices(band.len(), MAX_POINTS)
                 .into_iter()
                 .map(|i| (xs[i].0, band[i].0, band[i].1))

@@ -123,7 +123,14 @@ pub fn markdown(profile: &str, runs: &[&Run]) -> (String, usize) {
     for run in runs.iter().filter(|r| r.binned.metrics.is_some()) {
         let f = flags(run);
         flagged += usize::from(!f.is_empty());
-        let sat = |det: bool| percent(run.eval.as_ref().and_then(|e| e.mode(det)).and_then(|m| m.saturated));
+        let sat = |det: bool| {
+            percent(
+                run.eval
+                    .as_ref()
+                    .and_then(|e| e.mode(det))
+                    .and_then(|m| m.saturated),
+            )
+        };
         let _ = writeln!(
             md,
             "| `{}` | {} | {} | {} | {} | {} |",
@@ -132,7 +139,11 @@ pub fn markdown(profile: &str, runs: &[&Run]) -> (String, usize) {
             max_kl(run).map_or("—".into(), |k| format!("{k:.3e}")),
             sat(true),
             sat(false),
-            if f.is_empty() { "ok".into() } else { format!("**{}**", f.join(", ")) }
+            if f.is_empty() {
+                "ok".into()
+            } else {
+                format!("**{}**", f.join(", "))
+            }
         );
     }
     (md, flagged)
@@ -158,10 +169,18 @@ pub fn eval_modes(profile: &str, cells: &Cells, runs: &[&Run]) -> String {
                 continue;
             }
             let column = |det: bool| {
-                let means: Vec<f64> = evals.iter().filter_map(|e| e.mode(det)).map(|m| m.mean).collect();
+                let means: Vec<f64> = evals
+                    .iter()
+                    .filter_map(|e| e.mode(det))
+                    .map(|m| m.mean)
+                    .collect();
                 let primary = evals.iter().any(|e| e.deterministic.unwrap_or(true) == det);
                 stats::mean(&means).map_or("—".into(), |m| {
-                    format!("{m:.1}{} (n = {})", if primary { " *" } else { "" }, means.len())
+                    format!(
+                        "{m:.1}{} (n = {})",
+                        if primary { " *" } else { "" },
+                        means.len()
+                    )
                 })
             };
             let both = evals.iter().filter(|e| e.other_mode.is_some()).count();

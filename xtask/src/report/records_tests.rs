@@ -17,7 +17,11 @@ fn scratch(name: &str) -> PathBuf {
 
 /// A raw run folder with `updates` metrics rows and `episodes` episode rows whose numbers vary by run.
 fn write_raw(root: &Path, task: &str, algo: &str, seed: u64, returns: &[f64], rows: u64) {
-    let dir = root.join("paper").join(task).join(algo).join(format!("seed-{seed}"));
+    let dir = root
+        .join("paper")
+        .join(task)
+        .join(algo)
+        .join(format!("seed-{seed}"));
     std::fs::create_dir_all(&dir).unwrap();
     let trained = !matches!(algo, "random" | "zero");
     let info = format!(
@@ -30,7 +34,12 @@ fn write_raw(root: &Path, task: &str, algo: &str, seed: u64, returns: &[f64], ro
     let mean = returns.iter().sum::<f64>() / n;
     let std = (returns.iter().map(|r| (r - mean) * (r - mean)).sum::<f64>() / n).sqrt();
     let stochastic: Vec<f64> = returns.iter().map(|r| r * 0.9 + 1.0).collect();
-    let list = |v: &[f64]| v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(", ");
+    let list = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:?}"))
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
     std::fs::write(
         dir.join("eval.json"),
         format!(
@@ -61,14 +70,23 @@ fn write_raw(root: &Path, task: &str, algo: &str, seed: u64, returns: &[f64], ro
     );
     for u in 0..rows {
         let x = (u as f64 * 0.37 + seed as f64).sin();
-        episodes.push_str(&format!("{u},{},{},120,{}\n", 120 * (u + 1), 100.0 + 50.0 * x, u % 3 == 0));
+        episodes.push_str(&format!(
+            "{u},{},{},120,{}\n",
+            120 * (u + 1),
+            100.0 + 50.0 * x,
+            u % 3 == 0
+        ));
         let beta = if algo == "ppo-kl" { "1.5" } else { "" };
         // Entropy −9 over 3 dimensions: σ = exp(−3 − ½ ln 2π − ½) ≈ 0.012, a collapsed σ.
         metrics.push_str(&format!(
             "{u},{},{},{},{},{},{},{},0.9,0.0,0.0,{beta},,-9.0,0.5,0.1,0.0,{u}.5\n",
             u + 1,
             120 * (u + 1),
-            if u % 2 == 0 { format!("{}", 90.0 + x) } else { String::new() },
+            if u % 2 == 0 {
+                format!("{}", 90.0 + x)
+            } else {
+                String::new()
+            },
             0.1 + 0.05 * x,
             0.02 + 0.01 * x * x + if u == 7 { 2.0 } else { 0.0 },
             0.015,
@@ -80,11 +98,21 @@ fn write_raw(root: &Path, task: &str, algo: &str, seed: u64, returns: &[f64], ro
 }
 
 fn fixture(root: &Path) {
-    for (i, algo) in ["ppo-kl", "ppo-clip", "ppo-cim", "ppo-cim-1", "ppo-cim-2"].iter().enumerate() {
+    for (i, algo) in ["ppo-kl", "ppo-clip", "ppo-cim", "ppo-cim-1", "ppo-cim-2"]
+        .iter()
+        .enumerate()
+    {
         for task in ["hopper", "swimmer"] {
             for seed in 0..3u64 {
                 let base = 100.0 + 10.0 * i as f64 + 3.0 * seed as f64;
-                write_raw(root, task, algo, seed, &[base, base + 7.25, base - 1.0 / 3.0], 450);
+                write_raw(
+                    root,
+                    task,
+                    algo,
+                    seed,
+                    &[base, base + 7.25, base - 1.0 / 3.0],
+                    450,
+                );
             }
         }
     }
@@ -164,14 +192,21 @@ fn the_report_from_records_equals_the_report_from_raw_folders() {
     }
     // The health flags see the collapsed σ, the KL spike of update 7 and the saturated stochastic mode's numbers.
     let health = std::fs::read_to_string(out_rec.join("health.md")).unwrap();
-    assert!(health.contains("σ collapsed") && health.contains("KL > 1 (1 updates)"), "{health}");
+    assert!(
+        health.contains("σ collapsed") && health.contains("KL > 1 (1 updates)"),
+        "{health}"
+    );
     assert!(health.contains("70.0 %"), "{health}");
     let answer = std::fs::read_to_string(out_rec.join("answer.md")).unwrap();
-    assert!(answer.contains("left out: the baselines are indistinguishable"), "{answer}");
+    assert!(
+        answer.contains("left out: the baselines are indistinguishable"),
+        "{answer}"
+    );
     // PPO-CIM-2's every run beats PPO-KL's on both tasks: P = 1 with the interval [1, 1].
     let csv = std::fs::read_to_string(out_rec.join("answer.csv")).unwrap();
     assert!(
-        csv.lines().any(|l| l == "probability_of_improvement,ppo-cim-2,ppo-kl,2,1,1,1"),
+        csv.lines()
+            .any(|l| l == "probability_of_improvement,ppo-cim-2,ppo-kl,2,1,1,1"),
         "{csv}"
     );
     assert!(out_rec.join("fig_performance_profiles.svg").is_file());
@@ -201,7 +236,9 @@ fn the_report_from_records_equals_the_report_from_raw_folders() {
     .unwrap_err()
     .to_string();
     assert!(
-        err.contains("seed-1/record.json") && err.contains("disagree") && err.contains("evaluation"),
+        err.contains("seed-1/record.json")
+            && err.contains("disagree")
+            && err.contains("evaluation"),
         "{err}"
     );
     for d in [raw, tree, out_raw, out_rec] {
@@ -209,61 +246,11 @@ fn the_report_from_records_equals_the_report_from_raw_folders() {
     }
 }
 
-/// Rebuilds the report of a committed profile folder from its records into `scratch` and returns the files of
-/// `table3.csv` and `stats.csv` that differ from the committed ones; `None` when the folder holds no record.
-fn check_committed(profile_dir: &Path, scratch_dir: &Path) -> Option<Vec<String>> {
-    let has_record = run_dirs_with_records(profile_dir);
-    if !has_record {
-        return None;
-    }
-    report(profile_dir, scratch_dir);
-    let mut differ = Vec::new();
-    for name in ["table3.csv", "stats.csv"] {
-        let committed = std::fs::read_to_string(profile_dir.join(name)).unwrap_or_default();
-        let rebuilt = std::fs::read_to_string(scratch_dir.join(name)).unwrap_or_default();
-        if committed != rebuilt {
-            differ.push(name.to_string());
-        }
-    }
-    Some(differ)
-}
-
-fn run_dirs_with_records(root: &Path) -> bool {
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        if d.join(RECORD_FILE).is_file() {
-            return true;
-        }
-        if let Ok(entries) = std::fs::read_dir(&d) {
-            stack.extend(entries.flatten().map(|e| e.path()).filter(|p| p.is_dir()));
-        }
-    }
-    false
-}
-
-/// CI: every committed profile under `docs/results/` that holds records reproduces its table3.csv and stats.csv.
-/// The bootstrap settings must be the report's defaults for that (the committed files were made with them); the
-/// check itself is exercised on a fixture below.
-#[test]
-fn committed_results_are_reproduced_from_their_records() {
-    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/results");
-    let Ok(entries) = std::fs::read_dir(&docs) else {
-        return;
-    };
-    for entry in entries.flatten() {
-        let dir = entry.path();
-        if !dir.is_dir() {
-            continue;
-        }
-        let out = scratch(&format!("committed-{}", entry.file_name().to_string_lossy()));
-        let differ = check_committed_with_defaults(&dir, &out);
-        assert_eq!(differ, Some(Vec::new()).filter(|_| differ.is_some()), "{}", dir.display());
-        let _ = std::fs::remove_dir_all(out);
-    }
-}
-
-fn check_committed_with_defaults(profile_dir: &Path, out: &Path) -> Option<Vec<String>> {
-    if !run_dirs_with_records(profile_dir) {
+/// Rebuilds the report of a committed profile folder from its records with the report's default settings (those
+/// the committed files are made with) into `out`, and returns which of `table3.csv` and `stats.csv` differ from the
+/// committed ones; `None` when the folder holds no record.
+fn check_committed(profile_dir: &Path, out: &Path) -> Option<Vec<String>> {
+    if !holds_records(profile_dir) {
         return None;
     }
     generate(&Args {
@@ -284,6 +271,47 @@ fn check_committed_with_defaults(profile_dir: &Path, out: &Path) -> Option<Vec<S
     )
 }
 
+fn holds_records(root: &Path) -> bool {
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        if d.join(RECORD_FILE).is_file() {
+            return true;
+        }
+        if let Ok(entries) = std::fs::read_dir(&d) {
+            stack.extend(entries.flatten().map(|e| e.path()).filter(|p| p.is_dir()));
+        }
+    }
+    false
+}
+
+/// CI: every committed profile under `docs/results/` that holds records reproduces its table3.csv and stats.csv
+/// byte for byte (a profile without records is skipped; the check itself is exercised on a fixture below).
+#[test]
+fn committed_results_are_reproduced_from_their_records() {
+    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/results");
+    let Ok(entries) = std::fs::read_dir(&docs) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let dir = entry.path();
+        if !dir.is_dir() {
+            continue;
+        }
+        let out = scratch(&format!(
+            "committed-{}",
+            entry.file_name().to_string_lossy()
+        ));
+        if let Some(differ) = check_committed(&dir, &out) {
+            assert!(
+                differ.is_empty(),
+                "{}: {differ:?} not reproduced from the records",
+                dir.display()
+            );
+        }
+        let _ = std::fs::remove_dir_all(out);
+    }
+}
+
 #[test]
 fn the_committed_results_check_works_on_a_fixture() {
     let raw = scratch("fixture-raw");
@@ -293,11 +321,19 @@ fn the_committed_results_check_works_on_a_fixture() {
     convert(&raw, &committed);
     // What the lead commits: the report's files beside the records.
     let first = scratch("fixture-first");
-    report(&profile_dir, &first);
+    generate(&Args {
+        results: vec![profile_dir.clone()],
+        out: Some(first.clone()),
+        ..Args::default()
+    })
+    .unwrap();
     for name in ["table3.csv", "stats.csv"] {
         std::fs::copy(first.join(name), profile_dir.join(name)).unwrap();
     }
-    assert_eq!(check_committed(&profile_dir, &scratch("fixture-a")), Some(Vec::new()));
+    assert_eq!(
+        check_committed(&profile_dir, &scratch("fixture-a")),
+        Some(Vec::new())
+    );
     // An edited committed table is caught; a folder without records is not checked.
     let table = profile_dir.join("table3.csv");
     let text = std::fs::read_to_string(&table).unwrap();
@@ -306,7 +342,10 @@ fn the_committed_results_check_works_on_a_fixture() {
         check_committed(&profile_dir, &scratch("fixture-b")),
         Some(vec!["table3.csv".to_string()])
     );
-    assert_eq!(check_committed(&scratch("fixture-empty"), &scratch("fixture-c")), None);
+    assert_eq!(
+        check_committed(&scratch("fixture-empty"), &scratch("fixture-c")),
+        None
+    );
     for d in [raw, committed, first] {
         let _ = std::fs::remove_dir_all(d);
     }

@@ -1,0 +1,157 @@
+//! Grids that outlive a session: `cargo xtask record` turns finished run folders into a records tree, and
+//! `cargo xtask reproduce --records TREE` counts those runs as finished on a fresh results root, refuses a record
+//! made with another configuration, and names both paths when a record and a raw folder of the same run disagree.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn xtask() -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_xtask"));
+    command.env("CI", "true");
+    command
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("xtask-records-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
+
+fn output_text(output: &Output) -> String {
+    format!(
+        "stdout:\n{}\nstderr:\n{}",
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    )
+}
+
+fn run_ok(command: &mut Command) -> String {
+    let output = command.output().expect("xtask runs");
+    assert!(
+        output.status.success(),
+        "xtask failed\n{}",
+        output_text(&output)
+    );
+    output_text(&output)
+}
+
+fn run_err(command: &mut Command) -> String {
+    let output = command.output().expect("xtask runs");
+    assert!(
+        !output.status.success(),
+        "xtask succeeded\n{}",
+        output_text(&output)
+    );
+    String::from_utf8_lossy(&output.stderr).into_owned()
+}
+
+/// One Pendulum PPO-Clip run of 3 episodes plus the two baselines, into `results`, reading `records`.
+fn grid(results: &Path, records: Option<&Path>, episodes: &str) -> Vec<String> {
+    let mut args: Vec<String> = [
+        "reproduce",
+        "--tasks",
+        "pendulum",
+        "--algos",
+        "ppo-clip",
+        "--seeds",
+        "0",
+        "--episodes",
+        episodes,
+        "--eval-episodes",
+        "2",
+        "--jobs",
+        "1",
+        "--results",
+    ]
+    .iter()
+    .map(|s| (*s).to_owned())
+    .collect();
+    args.push(results.to_string_lossy().into_owned());
+    if let Some(r) = records {
+        args.extend(["--records".to_owned(), r.to_string_lossy().into_owned()]);
+    }
+    args
+}
+
+#[test]
+fn reproduce_continues_from_records_and_refuses_disagreements() {
+    let first = scratch("first");
+    run_ok(xtask().args(grid(&first, None, "3")));
+    let table = std::fs::read_to_string(first.join("paper/report/table3.csv")).expect("table3.csv");
+
+    // Every finished folder has its record; `record --into` copies them into a tree.
+    let tree = scratch("tree");
+    let runs: Vec<PathBuf> = ["ppo-clip", "random", "zero"]
+        .iter()
+        .map(|a| first.join("paper/pendulum").join(a).join("seed-0"))
+        .collect();
+    for run in &runs {
+        assert!(run.join("record.json").is_file(), "{}", run.display());
+    }
+    let mut record = xtask();
+    record.arg("record").arg("--into").arg(&tree);
+    for run in &runs {
+        record.arg("--run").arg(run);
+    }
+    run_ok(&mut record);
+    let recorded = tree.join("paper/pendulum/ppo-clip/seed-0/record.json");
+    assert_eq!(
+        std::fs::read_to_string(&recorded).expect("record"),
+        std::fs::read_to_string(runs[0].join("record.json")).expect("record"),
+        "the tree's record is the run's own"
+    );
+
+    // A fresh results root with the records: nothing to train, and the report is rebuilt from the records.
+    let fresh = scratch("fresh");
+    let stdout = run_ok(xtask().args(grid(&fresh, Some(&tree), "3")));
+    assert!(stdout.contains("3 runs, 3 finished, 0 to run"), "{stdout}");
+    assert!(
+        !fresh.join("paper/pendulum").exists(),
+        "nothing was trained"
+    );
+    assert_eq!(
+        std::fs::read_to_string(fresh.join("paper/report/table3.csv")).expect("table3.csv"),
+        table
+    );
+
+    // Records copied into a results root count there too.
+    let copied = scratch("copied");
+    let target = copied.join("paper/pendulum/ppo-clip/seed-0");
+    std::fs::create_dir_all(&target).expect("folder");
+    std::fs::copy(&recorded, target.join("record.json")).expect("copy");
+    let stdout = run_ok(xtask().args(grid(&copied, None, "3")).arg("--no-baselines"));
+    assert!(stdout.contains("1 runs, 1 finished, 0 to run"), "{stdout}");
+
+    // A grid with other settings refuses the records by key.
+    let err = run_err(xtask().args(grid(&fresh, Some(&tree), "4")));
+    assert!(
+        err.contains(&recorded.display().to_string()) && err.contains("run.budget"),
+        "{err}"
+    );
+
+    // A record that disagrees with the raw folder of the same run: both paths named.
+    let text = std::fs::read_to_string(&recorded).expect("record");
+    let mut value: serde_json::Value = serde_json::from_str(&text).expect("json");
+    let r = &mut value["eval"]["returns"][0];
+    *r = serde_json::json!(r.as_f64().expect("a return") + 1.0);
+    std::fs::write(&recorded, value.to_string()).expect("write");
+    let err = run_err(xtask().args(grid(&first, Some(&tree), "3")));
+    assert!(
+        err.contains(&recorded.display().to_string())
+            && err.contains(&runs[0].display().to_string())
+            && err.contains("disagree"),
+        "{err}"
+    );
+
+    // A bad variant label is refused by name.
+    let err = run_err(
+        xtask()
+            .args(["record", "--variant", "a/b", "--run"])
+            .arg(&runs[0]),
+    );
+    assert!(err.contains("a/b"), "{err}");
+    for d in [first, tree, fresh, copied] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
