@@ -28,12 +28,12 @@ pub struct Args {
 
 /// Runs the task.
 pub fn run(args: &Args) -> anyhow::Result<()> {
-    if let Some(v) = &args.variant {
-        if v.is_empty() || v.contains(['/', '\\', '@']) || v.starts_with('.') {
-            bail!(
-                "--variant `{v}`: must be a non-empty folder-name part without `/`, `\\`, `@` or a leading `.`"
-            );
-        }
+    if let Some(v) = &args.variant
+        && (v.is_empty() || v.contains(['/', '\\', '@']) || v.starts_with('.'))
+    {
+        bail!(
+            "--variant `{v}`: must be a non-empty folder-name part without `/`, `\\`, `@` or a leading `.`"
+        );
     }
     for dir in &args.run {
         let path = write_record(dir, args.variant.clone(), args.into.as_deref())?;

@@ -18,7 +18,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 use super::figures::{self, BandPlot, BandSeries, SharePlot};
-use super::load::{Column, Run, Series};
+use super::load::{Run, Series, Summary};
 use super::published;
 use super::stats;
 
@@ -193,19 +193,29 @@ fn has_episodes(run: &Run) -> bool {
     run.binned.episodes.as_ref().is_some_and(|s| s.rows > 0)
 }
 
-/// ΔD_KL's share of one run: the whole-run summary (every update with both numbers), the number of updates above
-/// 90 %, and the binned curve. `None` without such updates.
-pub fn shares(run: &Run) -> Option<(Column, u64, Vec<(f64, f64)>, u64)> {
+/// ΔD_KL's share in one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RunShares {
+    /// Over every update with both numbers.
+    pub summary: Summary,
+    /// Updates whose share exceeds 90 %.
+    pub above_90: u64,
+    /// The binned curve, `(last update of the bin, bin mean)`.
+    pub points: Vec<(f64, f64)>,
+    /// Updates per bin.
+    pub width: u64,
+}
+
+/// ΔD_KL's share of one run; `None` without an update that has both numbers.
+pub fn shares(run: &Run) -> Option<RunShares> {
     let series = run.binned.metrics.as_ref()?;
     let column = series.columns.get("delta_kl_share")?;
-    let above = run.binned.update_counts.as_ref()?.share_above_claim;
-    (column.summary.n > 0).then(|| {
-        (
-            column.clone(),
-            above,
-            bin_points(series, "delta_kl_share"),
-            series.width,
-        )
+    let above_90 = run.binned.update_counts.as_ref()?.share_above_claim;
+    (column.summary.n > 0).then(|| RunShares {
+        summary: column.summary.clone(),
+        above_90,
+        points: bin_points(series, "delta_kl_share"),
+        width: series.width,
     })
 }
 
@@ -226,9 +236,9 @@ pub fn write_fig4(
         if per_seed.is_empty() {
             continue;
         }
-        let seed_means: Vec<f64> = per_seed.iter().map(|s| s.0.summary.mean).collect();
-        let updates: u64 = per_seed.iter().map(|s| s.0.summary.n).sum();
-        let above: u64 = per_seed.iter().map(|s| s.1).sum();
+        let seed_means: Vec<f64> = per_seed.iter().map(|s| s.summary.mean).collect();
+        let updates: u64 = per_seed.iter().map(|s| s.summary.n).sum();
+        let above: u64 = per_seed.iter().map(|s| s.above_90).sum();
         let summary = ShareSummary {
             task: task.clone(),
             seeds: per_seed.len(),
@@ -239,15 +249,15 @@ pub fn write_fig4(
         };
         let smoothed: Vec<Vec<f64>> = per_seed
             .iter()
-            .map(|(_, _, p, w)| {
-                let means: Vec<f64> = p.iter().map(|(_, m)| *m).collect();
-                figures::moving_mean(&means, window_bins(window, *w))
+            .map(|s| {
+                let means: Vec<f64> = s.points.iter().map(|(_, m)| *m).collect();
+                figures::moving_mean(&means, window_bins(window, s.width))
             })
             .collect();
         let band = mean_band(&smoothed);
         let xs = per_seed
             .iter()
-            .map(|s| &s.2)
+            .map(|s| &s.points)
             .min_by_key(|p| p.len())
             .cloned()
             .unwrap_or_default();

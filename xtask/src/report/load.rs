@@ -247,7 +247,7 @@ pub struct Binned {
     pub update_counts: Option<UpdateCounts>,
 }
 
-pub use agents::run_record::{Column, RunRecord, Series, UpdateCounts};
+pub use agents::run_record::{RunRecord, Series, Summary, UpdateCounts};
 
 impl Run {
     /// Finished: its `eval.json` exists.
@@ -537,10 +537,10 @@ pub fn load_run(dir: &Path) -> Result<Run, LoadError> {
         None
     };
     let info_path = dir.join("run.json");
-    if !info_path.is_file() {
-        if let Some(record) = stored {
-            return run_from_record(dir, &record_path, record);
-        }
+    if !info_path.is_file()
+        && let Some(record) = stored
+    {
+        return run_from_record(dir, &record_path, record);
     }
     let mut run = load_raw(dir)?;
     if let Some(record) = stored {
