@@ -7,16 +7,20 @@
 //! ```
 //!
 //! Inputs are the run folders of the run-folder contract (`<profile>/<task>/<algo>/seed-<n>/` with
-//! `run.json`, `config.toml`, `metrics.csv`, `episodes.csv`, `eval.json`), found anywhere under the
-//! `--results` roots and merged; the same run in two places is an error naming both unless the
-//! files are identical. Outputs, per profile, into `--out` (default `results/<profile>/report/`):
-//! `table3.md/.csv`, `stats.md/.csv`, `verdicts.md`, `report.md`, and the figures `fig2_kl_<a-d>`,
-//! `fig3_dkl_<a-d>`, `fig4_<task>`, `fig5_<task>` as PNG and SVG (see [`figures`] for how text is
-//! rendered without system fonts).
+//! `run.json`, `config.toml`, `metrics.csv`, `episodes.csv`, `eval.json`) and run records
+//! (`record.json`, alone or in a run folder), found anywhere under the `--results` roots and merged;
+//! the same run in two places is an error naming both unless the files are identical or the records
+//! agree. Every table and figure comes from what a record holds (raw logs are binned as a record
+//! bins them), so a report from records equals the report from the raw folders. Outputs, per
+//! profile, into `--out` (default `results/<profile>/report/`): `table3.md/.csv`, `stats.md/.csv`,
+//! `verdicts.md`, `answer.md/.csv`, `eval_modes.md`, `health.md`, `report.md`, and the figures
+//! `fig2_kl_<a-d>`, `fig3_dkl_<a-d>`, `fig4_<task>`, `fig5_<task>`, `fig_performance_profiles` as PNG
+//! and SVG (see [`figures`] for how text is rendered without system fonts).
 //!
 //! Modules: [`load`] reads folders, [`stats`] is the statistics (t distribution, Welch, IQM,
 //! bootstrap), [`published`] the paper's numbers, [`table`] Table 3, [`significance`] stats.md,
-//! [`verdicts`] the claims, [`kl_figures`] Figures 2–3, [`curves`] Figures 4–5.
+//! [`verdicts`] the claims, [`answer`] the answer page's statistics, [`health`] run health and both
+//! evaluation modes, [`kl_figures`] Figures 2–3, [`curves`] Figures 4–5.
 
 pub mod answer;
 pub mod curves;

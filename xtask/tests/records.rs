@@ -78,7 +78,10 @@ fn grid(results: &Path, records: Option<&Path>, episodes: &str) -> Vec<String> {
 fn reproduce_continues_from_records_and_refuses_disagreements() {
     let first = scratch("first");
     run_ok(xtask().args(grid(&first, None, "3")));
-    let table = std::fs::read_to_string(first.join("paper/report/table3.csv")).expect("table3.csv");
+    let read =
+        |p: PathBuf| std::fs::read_to_string(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
+    let table = read(first.join("paper/report/table3.csv"));
+    let stats = read(first.join("paper/report/stats.csv"));
 
     // Every finished folder has its record; `record --into` copies them into a tree.
     let tree = scratch("tree");
@@ -110,10 +113,8 @@ fn reproduce_continues_from_records_and_refuses_disagreements() {
         !fresh.join("paper/pendulum").exists(),
         "nothing was trained"
     );
-    assert_eq!(
-        std::fs::read_to_string(fresh.join("paper/report/table3.csv")).expect("table3.csv"),
-        table
-    );
+    assert_eq!(read(fresh.join("paper/report/table3.csv")), table);
+    assert_eq!(read(fresh.join("paper/report/stats.csv")), stats);
 
     // Records copied into a results root count there too.
     let copied = scratch("copied");

@@ -16,7 +16,7 @@
 //!
 //! **Table-3 evaluation mode** (`eval.deterministic`). Every run is evaluated in both modes (`eval.json`: the mode
 //! below at the top level, the other one in `other_mode`, on the same initial states); this field only says which of
-//! the two Table 3 prints. The paper does not say. `paper` (and `quick`) use the mean action, an inference: it is the
+//! the two Table 3 prints. The paper does not say. `paper` (and `quick` and `paper-filled`, which inherit it) use the mean action, an inference: it is the
 //! policy's own estimate and does not depend on the evaluation's noise draws; the authors' code samples actions while
 //! logging the returns its figures show, which is why the report prints the stochastic mode beside it. `released`
 //! keeps the mean action too, so that Table 3 compares the same statistic across profiles. `modern` uses the mean

@@ -296,6 +296,9 @@ pub fn write(
         profiles.push((algo.to_string(), per_task));
     }
 
+    if profiles.is_empty() {
+        let _ = writeln!(md, "\nNo algorithm has a run on a task with a normaliser.");
+    }
     let _ = writeln!(
         md,
         "\n## Probability of improvement P(X > Y) (raw scores, per task, averaged over tasks)\n\n\
