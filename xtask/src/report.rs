@@ -221,7 +221,15 @@ fn write_profile(profile: &str, runs: &[&Run], out: &Path, args: &Args) -> anyho
     let answer = answer::write(profile, out, &cells, &bootstrap)?;
     put("answer.md", &answer.markdown)?;
     put("answer.csv", &answer.csv)?;
-    let (health_md, flagged) = health::markdown(profile, runs);
+    let health_md = health::markdown(profile, runs);
+    let flagged: Vec<String> = runs
+        .iter()
+        .filter(|r| r.binned.metrics.is_some())
+        .filter_map(|r| {
+            let f = health::flags(r);
+            (!f.is_empty()).then(|| format!("`{}` ({})", r.key, f.join(", ")))
+        })
+        .collect();
     put("health.md", &health_md)?;
     put("eval_modes.md", &health::eval_modes(profile, &cells, runs))?;
 
@@ -244,7 +252,13 @@ fn write_profile(profile: &str, runs: &[&Run], out: &Path, args: &Args) -> anyho
         &format!(
             "Beyond the paper: [the answer page's statistics](answer.md) (normalised aggregate, probability of \
              improvement, performance profiles), [both evaluation modes](eval_modes.md), [run health](health.md) \
-             ({flagged} run(s) flagged).\n\n## Where and how the runs were made"
+             ({} run(s) flagged{}).\n\n## Where and how the runs were made",
+            flagged.len(),
+            if flagged.is_empty() {
+                String::new()
+            } else {
+                format!(": {}", flagged.join("; "))
+            }
         ),
         1,
     );

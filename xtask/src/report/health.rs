@@ -108,7 +108,7 @@ fn percent(v: Option<f64>) -> String {
 }
 
 /// `health.md`: one line per trained run.
-pub fn markdown(profile: &str, runs: &[&Run]) -> (String, usize) {
+pub fn markdown(profile: &str, runs: &[&Run]) -> String {
     let mut md = format!(
         "# Run health — profile `{profile}`\n\n\
          Thresholds (why: `xtask/src/report/health.rs`): σ collapsed < {SIGMA_COLLAPSED}, σ exploded > \
@@ -119,10 +119,8 @@ pub fn markdown(profile: &str, runs: &[&Run]) -> (String, usize) {
         100.0 * BOUND_SLACK,
         100.0 * SATURATED
     );
-    let mut flagged = 0;
     for run in runs.iter().filter(|r| r.binned.metrics.is_some()) {
         let f = flags(run);
-        flagged += usize::from(!f.is_empty());
         let sat = |det: bool| {
             percent(
                 run.eval
@@ -146,7 +144,7 @@ pub fn markdown(profile: &str, runs: &[&Run]) -> (String, usize) {
             }
         );
     }
-    (md, flagged)
+    md
 }
 
 /// `eval_modes.md`: both evaluation modes per task and algorithm (mean over seeds of the per-seed means).
