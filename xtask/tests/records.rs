@@ -156,3 +156,49 @@ fn reproduce_continues_from_records_and_refuses_disagreements() {
         let _ = std::fs::remove_dir_all(d);
     }
 }
+
+#[test]
+fn record_adds_the_missing_mode_of_an_old_eval_json_and_refuses_one_it_cannot_reproduce() {
+    let results = scratch("old-eval");
+    let mut args = grid(&results, None, "3");
+    args.extend(["--no-baselines".to_owned(), "--no-report".to_owned()]);
+    run_ok(xtask().args(args));
+    let run = results.join("paper/pendulum/ppo-clip/seed-0");
+    let eval_path = run.join("eval.json");
+    let full: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&eval_path).expect("eval.json"))
+            .expect("json");
+    // eval.json as the code before both modes wrote it: no `saturated`, no `other_mode`.
+    let mut old = full.clone();
+    let object = old.as_object_mut().expect("an object");
+    object.remove("saturated");
+    object.remove("other_mode");
+    std::fs::write(
+        &eval_path,
+        serde_json::to_string_pretty(&old).expect("json"),
+    )
+    .expect("write");
+    std::fs::remove_file(run.join("record.json")).expect("remove the record");
+
+    run_ok(xtask().arg("record").arg("--run").arg(&run));
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("record.json")).expect("record"))
+            .expect("json");
+    assert_eq!(
+        record["eval"], full,
+        "the record's evaluation is what training in both modes writes"
+    );
+    let after: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&eval_path).expect("eval.json"))
+            .expect("json");
+    assert_eq!(after, old, "eval.json is not rewritten");
+
+    // An eval.json that the final checkpoint does not reproduce cannot get a second mode.
+    std::fs::remove_file(run.join("record.json")).expect("remove the record");
+    let mut tampered = old.clone();
+    tampered["returns"][0] = serde_json::json!(1.0);
+    std::fs::write(&eval_path, tampered.to_string()).expect("write");
+    let err = run_err(xtask().arg("record").arg("--run").arg(&run));
+    assert!(err.contains("does not reproduce"), "{err}");
+    let _ = std::fs::remove_dir_all(results);
+}
