@@ -10,10 +10,16 @@
 //! docs/REPRODUCTION.md quotes; the choice of the profile's contents rests on these numbers, never on which
 //! algorithm a reading favours.
 
-use std::path::PathBuf;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use clap::Parser;
+use plotters::style::RGBColor;
+
+use crate::report::figures::{self, BandPlot, BandSeries};
+use crate::report::load::{self, Run};
+use crate::report::{curves, health, published};
 
 /// One reading of the paper: `paper` plus some `--set` overrides.
 #[derive(Debug, Clone, Copy)]
@@ -107,6 +113,19 @@ pub struct Args {
     /// Runs trained at the same time (default: the number of cores).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Train nothing: only summarise what `--summary-from` holds.
+    #[arg(long)]
+    pub summary_only: bool,
+    /// Folders to read the runs of the summary from (run folders or records; repeatable; default: `--results`).
+    #[arg(long = "summary-from", value_name = "DIR")]
+    pub summary_from: Vec<PathBuf>,
+    /// Where the summary (`ablation.md`, `ablation.csv`, one learning-curve figure per task and algorithm) goes
+    /// (default: `<results>/report`).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Moving-mean window of the learning curves, in episodes.
+    #[arg(long, default_value_t = 200)]
+    pub smooth_episodes: usize,
 }
 
 /// The selected variants, in [`VARIANTS`] order; an unknown name is an error listing the valid ones.
@@ -188,9 +207,28 @@ pub fn reproduce_args(args: &Args, variant: &Variant) -> anyhow::Result<crate::r
     Ok(wrapper.args)
 }
 
-/// Runs the selected variants (each resumable and skipping finished runs, as `reproduce` does).
+/// Runs the selected variants (each resumable and skipping finished runs, as `reproduce` does), then writes the
+/// summary.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let variants = select(args.variants.as_deref())?;
+    if !args.summary_only {
+        train(args, &variants)?;
+    }
+    let roots = if args.summary_from.is_empty() {
+        vec![args.results.clone()]
+    } else {
+        args.summary_from.clone()
+    };
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| args.results.join("report"));
+    let written = summarise(&roots, &variants, args, &out)?;
+    println!("ablation: summary in {} ({} files)", out.display(), written);
+    Ok(())
+}
+
+fn train(args: &Args, variants: &[Variant]) -> anyhow::Result<()> {
     // Build every variant's arguments before training anything, so that a bad flag fails at once.
     let planned: Vec<(Variant, crate::reproduce::Args)> = variants
         .iter()
@@ -202,6 +240,305 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             .with_context(|| format!("ablation variant `{}`", variant.name))?;
     }
     Ok(())
+}
+
+/// The label under which a variant's runs are reported (the folder under a results root).
+fn label(variant: &Variant) -> &'static str {
+    variant.name
+}
+
+/// One row of the summary: a variant's seeds of one task and algorithm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Variant name.
+    pub variant: String,
+    /// Task.
+    pub task: String,
+    /// Algorithm.
+    pub algo: String,
+    /// Finished seeds.
+    pub seeds: usize,
+    /// Per-seed mean test return with the mean action.
+    pub deterministic: Vec<f64>,
+    /// Per-seed mean test return with sampled actions (seeds whose evaluation has that mode).
+    pub stochastic: Vec<f64>,
+    /// Per-seed mean training return over the last 10 % of training episodes.
+    pub final_train: Vec<f64>,
+    /// Per-seed mean over updates of KL(old‖new).
+    pub mean_kl: Vec<f64>,
+    /// Largest per-update KL(old‖new) or KL(new‖old) over all seeds.
+    pub max_kl: Option<f64>,
+    /// Updates with a KL above 1, summed over seeds, and all updates.
+    pub kl_above_one: (u64, u64),
+    /// Per-seed final σ (geometric mean over action dimensions, from the last bin's entropy).
+    pub final_sigma: Vec<f64>,
+}
+
+fn mean(values: &[f64]) -> Option<f64> {
+    (!values.is_empty()).then(|| values.iter().sum::<f64>() / values.len() as f64)
+}
+
+/// Sample standard deviation (n − 1), the spread between seeds.
+fn sd(values: &[f64]) -> Option<f64> {
+    let m = mean(values)?;
+    (values.len() > 1).then(|| {
+        (values.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (values.len() - 1) as f64).sqrt()
+    })
+}
+
+/// Mean of the binned training returns over the last 10 % of a run's episodes.
+fn final_training_return(run: &Run) -> Option<f64> {
+    let series = run.binned.episodes.as_ref()?;
+    let column = series.columns.get("return")?;
+    let from = series.rows as f64 * 0.9;
+    let tail: Vec<f64> = column
+        .mean
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| ((*i as u64 + 1) * series.width) as f64 > from)
+        .filter_map(|(_, m)| *m)
+        .collect();
+    mean(&tail)
+}
+
+/// The summary rows of the finished runs of `variants` × tasks × algorithms found in `runs`.
+pub fn rows(runs: &[&Run], variants: &[Variant], tasks: &[String], algos: &[String]) -> Vec<Row> {
+    let mut out = Vec::new();
+    for task in tasks {
+        for algo in algos {
+            for variant in variants {
+                let seeds: Vec<&&Run> = runs
+                    .iter()
+                    .filter(|r| {
+                        r.key.profile == label(variant)
+                            && &r.key.task == task
+                            && &r.key.algo == algo
+                    })
+                    .filter(|r| r.is_finished())
+                    .collect();
+                let eval_mode = |deterministic: bool| -> Vec<f64> {
+                    seeds
+                        .iter()
+                        .filter_map(|r| r.eval.as_ref()?.mode(deterministic).map(|e| e.mean))
+                        .collect()
+                };
+                fn metrics<'r>(run: &&&'r Run) -> Option<&'r load::Series> {
+                    run.binned.metrics.as_ref()
+                }
+                let mut kl_above_one = (0, 0);
+                for r in &seeds {
+                    if let Some(c) = &r.binned.update_counts {
+                        kl_above_one.0 += c.kl_above_limit;
+                    }
+                    if let Some(m) = metrics(r) {
+                        kl_above_one.1 += m.rows;
+                    }
+                }
+                out.push(Row {
+                    variant: variant.name.to_owned(),
+                    task: task.clone(),
+                    algo: algo.clone(),
+                    seeds: seeds.len(),
+                    deterministic: eval_mode(true),
+                    stochastic: eval_mode(false),
+                    final_train: seeds
+                        .iter()
+                        .filter_map(|r| final_training_return(r))
+                        .collect(),
+                    mean_kl: seeds
+                        .iter()
+                        .filter_map(|r| {
+                            metrics(r)?
+                                .columns
+                                .get("kl_old_new")
+                                .map(|c| c.summary.mean)
+                        })
+                        .collect(),
+                    max_kl: seeds
+                        .iter()
+                        .filter_map(metrics)
+                        .flat_map(|m| {
+                            ["kl_old_new", "kl_new_old"]
+                                .map(|c| m.columns.get(c).map(|c| c.summary.max))
+                        })
+                        .flatten()
+                        .reduce(f64::max),
+                    kl_above_one,
+                    final_sigma: seeds
+                        .iter()
+                        .filter_map(|r| health::final_sigma(r))
+                        .collect(),
+                });
+            }
+        }
+    }
+    out
+}
+
+fn mean_sd(values: &[f64]) -> String {
+    match (mean(values), sd(values)) {
+        (Some(m), Some(s)) => format!("{m:.1} ± {s:.1}"),
+        (Some(m), None) => format!("{m:.1}"),
+        _ => "—".into(),
+    }
+}
+
+/// `ablation.md`: one table per task and algorithm, a row per variant.
+pub fn markdown(rows: &[Row]) -> String {
+    let mut md = String::from(
+        "# Ablation: the points the paper leaves silent\n\n\
+         Each variant is `paper` with the changes named (docs/REPRODUCTION.md, `xtask/src/ablation.rs`). Scores are the \
+         mean over seeds of each seed's mean return over its test episodes, ± the standard deviation between seeds \
+         (the seed is the unit); \"training, last 10 %\" is the mean return of the last 1,000 of 10,000 training \
+         episodes (sampled actions); KL is KL(π_old‖π_new) per update, its mean over updates averaged over seeds, and \
+         the largest value of either direction over all seeds; σ is the geometric mean over action dimensions at the \
+         end of training, averaged over seeds.\n",
+    );
+    let mut cell: Option<(String, String)> = None;
+    for row in rows {
+        if cell.as_ref() != Some(&(row.task.clone(), row.algo.clone())) {
+            cell = Some((row.task.clone(), row.algo.clone()));
+            let _ = write!(
+                md,
+                "\n## {} — {}\n\n| variant | seeds | mean action | sampled actions | training, last 10 % | mean KL | max KL | \
+                 updates with KL > 1 | final σ |\n|---|---|---|---|---|---|---|---|---|\n",
+                published::task_label(&row.task),
+                published::algo_label(&row.algo)
+            );
+        }
+        let variant = VARIANTS.iter().find(|v| v.name == row.variant);
+        let what = variant.map_or("", |v| v.what);
+        let _ = writeln!(
+            md,
+            "| `{}` ({}) | {} | {} | {} | {} | {} | {} | {} | {} |",
+            row.variant,
+            what,
+            row.seeds,
+            mean_sd(&row.deterministic),
+            mean_sd(&row.stochastic),
+            mean_sd(&row.final_train),
+            mean(&row.mean_kl).map_or("—".into(), |v| format!("{v:.3}")),
+            row.max_kl.map_or("—".into(), |v| format!("{v:.3}")),
+            if row.kl_above_one.1 == 0 {
+                "—".into()
+            } else {
+                format!("{} of {}", row.kl_above_one.0, row.kl_above_one.1)
+            },
+            mean(&row.final_sigma).map_or("—".into(), |v| format!("{v:.2}")),
+        );
+    }
+    md
+}
+
+/// `ablation.csv`: the same numbers, one line per row, per-seed values joined by `;`.
+pub fn csv(rows: &[Row]) -> String {
+    let join = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x}"))
+            .collect::<Vec<_>>()
+            .join(";")
+    };
+    let mut out = String::from(
+        "variant,task,algo,seeds,deterministic,stochastic,final_train,mean_kl,max_kl,updates_kl_above_1,updates,final_sigma\n",
+    );
+    for r in rows {
+        let _ = writeln!(
+            out,
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
+            r.variant,
+            r.task,
+            r.algo,
+            r.seeds,
+            join(&r.deterministic),
+            join(&r.stochastic),
+            join(&r.final_train),
+            join(&r.mean_kl),
+            r.max_kl.map_or(String::new(), |v| format!("{v}")),
+            r.kl_above_one.0,
+            r.kl_above_one.1,
+            join(&r.final_sigma)
+        );
+    }
+    out
+}
+
+/// A colour per variant, in [`VARIANTS`] order (distinct at a glance, printable in grey).
+fn variant_colour(name: &str) -> RGBColor {
+    const PALETTE: [RGBColor; 7] = [
+        RGBColor(0, 114, 178),   // paper-filled: blue
+        RGBColor(0, 0, 0),       // paper: black
+        RGBColor(230, 159, 0),   // sigma: orange
+        RGBColor(0, 158, 115),   // batch: green
+        RGBColor(204, 121, 167), // advnorm: pink
+        RGBColor(86, 180, 233),  // paper-filled+rs: light blue
+        RGBColor(213, 94, 0),    // rs: vermilion
+    ];
+    let i = VARIANTS.iter().position(|v| v.name == name).unwrap_or(0);
+    PALETTE[i % PALETTE.len()]
+}
+
+/// Writes the summary and one learning-curve figure per task and algorithm; returns the number of files.
+fn summarise(
+    roots: &[PathBuf],
+    variants: &[Variant],
+    args: &Args,
+    out: &Path,
+) -> anyhow::Result<usize> {
+    let loaded = load::load_runs(roots).context("reading the ablation's runs")?;
+    let runs: Vec<&Run> = loaded.values().collect();
+    let split = |s: &str| {
+        s.split(',')
+            .map(|x| x.trim().to_owned())
+            .filter(|x| !x.is_empty())
+            .collect::<Vec<_>>()
+    };
+    let (tasks, algos) = (split(&args.tasks), split(&args.algos));
+    let rows = rows(&runs, variants, &tasks, &algos);
+    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+    figures::write_text(&out.join("ablation.md"), &markdown(&rows))?;
+    figures::write_text(&out.join("ablation.csv"), &csv(&rows))?;
+    let mut written = 2;
+    for task in &tasks {
+        for algo in &algos {
+            let mut series = Vec::new();
+            for variant in variants {
+                let seeds: Vec<&&Run> = runs
+                    .iter()
+                    .filter(|r| {
+                        r.key.profile == label(variant)
+                            && &r.key.task == task
+                            && &r.key.algo == algo
+                    })
+                    .filter(|r| curves::has_episodes(r))
+                    .collect();
+                if seeds.is_empty() {
+                    continue;
+                }
+                series.push(BandSeries {
+                    name: format!("{} (n = {})", variant.name, seeds.len()),
+                    colour: variant_colour(variant.name),
+                    points: curves::learning_band(&seeds, args.smooth_episodes),
+                });
+            }
+            if series.is_empty() {
+                continue;
+            }
+            let plot = BandPlot {
+                title: format!(
+                    "{} {}: moving mean of {} episodes, ± std over seeds",
+                    published::task_label(task),
+                    published::algo_label(algo),
+                    args.smooth_episodes
+                ),
+                x_label: "episode".into(),
+                y_label: "episode return".into(),
+                series,
+            };
+            figures::save(&plot, &out.join(format!("ablation_{task}_{algo}")))?;
+            written += 2;
+        }
+    }
+    Ok(written)
 }
 
 #[cfg(test)]
@@ -218,6 +555,10 @@ mod tests {
             episodes: None,
             eval_episodes: None,
             jobs: Some(2),
+            summary_only: false,
+            summary_from: Vec::new(),
+            out: None,
+            smooth_episodes: 200,
         }
     }
 

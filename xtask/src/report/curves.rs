@@ -85,6 +85,39 @@ pub struct Fig5 {
     pub curves: Vec<CurveSummary>,
 }
 
+/// The learning curve of a set of seeds: each seed's binned episode returns smoothed by a moving mean of `window`
+/// episodes, then the mean and population std over seeds per point, truncated to the shortest seed and thinned to
+/// at most [`MAX_POINTS`] points `(episode, mean, std)`. Figure 5 and the ablation's figures draw this.
+pub(crate) fn learning_band(seeds: &[&&Run], window: usize) -> Vec<(f64, f64, f64)> {
+    let per_seed: Vec<Vec<(f64, f64)>> = seeds
+        .iter()
+        .filter_map(|r| r.binned.episodes.as_ref())
+        .map(|s| bin_points(s, "return"))
+        .collect();
+    let widths: Vec<u64> = seeds
+        .iter()
+        .filter_map(|r| r.binned.episodes.as_ref().map(|s| s.width))
+        .collect();
+    let curves: Vec<Vec<f64>> = per_seed
+        .iter()
+        .zip(&widths)
+        .map(|(p, w)| {
+            let means: Vec<f64> = p.iter().map(|(_, m)| *m).collect();
+            figures::moving_mean(&means, window_bins(window, *w))
+        })
+        .collect();
+    let band = mean_band(&curves);
+    let xs = per_seed
+        .iter()
+        .min_by_key(|p| p.len())
+        .cloned()
+        .unwrap_or_default();
+    figures::thin_indices(band.len(), MAX_POINTS)
+        .into_iter()
+        .map(|i| (xs[i].0, band[i].0, band[i].1))
+        .collect()
+}
+
 /// Writes `fig5_<task>.png/.svg` for every task with episode logs; returns the files and a summary.
 pub fn write_fig5(
     out: &Path,
@@ -112,33 +145,7 @@ pub fn write_fig5(
                 .filter(|r| &r.key.task == task && r.key.algo == algo)
                 .filter(|r| has_episodes(r))
                 .collect();
-            let per_seed: Vec<Vec<(f64, f64)>> = seeds
-                .iter()
-                .filter_map(|r| r.binned.episodes.as_ref())
-                .map(|s| bin_points(s, "return"))
-                .collect();
-            let widths: Vec<u64> = seeds
-                .iter()
-                .filter_map(|r| r.binned.episodes.as_ref().map(|s| s.width))
-                .collect();
-            let curves: Vec<Vec<f64>> = per_seed
-                .iter()
-                .zip(&widths)
-                .map(|(p, w)| {
-                    let means: Vec<f64> = p.iter().map(|(_, m)| *m).collect();
-                    figures::moving_mean(&means, window_bins(window, *w))
-                })
-                .collect();
-            let band = mean_band(&curves);
-            let xs = per_seed
-                .iter()
-                .min_by_key(|p| p.len())
-                .cloned()
-                .unwrap_or_default();
-            let points = figures::thin_indices(band.len(), MAX_POINTS)
-                .into_iter()
-                .map(|i| (xs[i].0, band[i].0, band[i].1))
-                .collect();
+            let points = learning_band(&seeds, window);
             let rows = |r: &&&Run| r.binned.episodes.as_ref().map_or(0, |s| s.rows as usize);
             summaries.push(CurveSummary {
                 algo: algo.to_string(),
@@ -189,7 +196,7 @@ pub struct ShareSummary {
     pub above_90: f64,
 }
 
-fn has_episodes(run: &Run) -> bool {
+pub(crate) fn has_episodes(run: &Run) -> bool {
     run.binned.episodes.as_ref().is_some_and(|s| s.rows > 0)
 }
 
