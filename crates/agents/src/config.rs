@@ -427,6 +427,10 @@ pub struct Config {
     pub eval: EvalConfig,
 }
 
+/// Keys that a configuration may lack: they are written to `config.toml` only when set, so that adding them changed
+/// no existing run's recorded configuration. `--set` accepts them although the serialised table has no such entry.
+pub const OPTIONAL_FLOAT_KEYS: &[&str] = &["kl.beta_min", "kl.beta_max"];
+
 fn parse_set_value(raw: &str) -> toml::Value {
     // A bare word such as `gaussian` is not valid TOML; treat anything unparsable as a string.
     let doc = format!("v = {raw}");
@@ -539,6 +543,11 @@ impl Config {
         let leaf = parts[parts.len() - 1];
         let mut value = parse_set_value(raw_value);
         match node.get(leaf) {
+            None if OPTIONAL_FLOAT_KEYS.contains(&key) => {
+                if let toml::Value::Integer(i) = value {
+                    value = toml::Value::Float(i as f64);
+                }
+            }
             None => {
                 return Err(AgentError::UnknownKey {
                     key: key.to_owned(),
@@ -729,8 +738,7 @@ impl Config {
         if !(e > 0.0 && e < 1.0) {
             return Err(AgentError::out_of_range("clip.epsilon", e, "(0, 1)"));
         }
-        positive("kl.beta_init", self.kl.beta_init)?;
-        positive("kl.d_targ", self.kl.d_targ)?;
+        self.kl.validate()?;
         positive("cim.alpha", self.cim.alpha)?;
         positive("cim.sigma", self.cim.sigma)?;
         nonzero("eval.episodes", u64::from(self.eval.episodes))?;

@@ -54,6 +54,35 @@ impl RunningMeanStd {
     pub fn count(&self) -> f64 {
         self.count
     }
+
+    /// Checks restored statistics: `dim` entries, finite means, finite variances ≥ 0, a finite count > 0.
+    ///
+    /// Long runs reach states this must accept: counts of 10⁹ and more, and a variance of exactly 0 or subnormal for
+    /// an observation entry that stays constant (it decays as 1/count). Only what no update can produce is refused.
+    pub fn check(&self, dim: usize) -> std::result::Result<(), String> {
+        if self.mean.len() != dim || self.var.len() != dim {
+            return Err(format!(
+                "{} means and {} variances for {dim} entries",
+                self.mean.len(),
+                self.var.len()
+            ));
+        }
+        if let Some((i, m)) = self.mean.iter().enumerate().find(|(_, m)| !m.is_finite()) {
+            return Err(format!("mean[{i}] = {m} is not finite"));
+        }
+        if let Some((i, v)) = self
+            .var
+            .iter()
+            .enumerate()
+            .find(|(_, v)| !(v.is_finite() && **v >= 0.0))
+        {
+            return Err(format!("variance[{i}] = {v} is not a finite value ≥ 0"));
+        }
+        if !(self.count.is_finite() && self.count > 0.0) {
+            return Err(format!("count = {} is not a finite value > 0", self.count));
+        }
+        Ok(())
+    }
 }
 
 /// Observation normaliser; `enabled = false` makes it the identity (still converting to f32).
@@ -100,6 +129,13 @@ impl ObsNormalizer {
     pub fn stats(&self) -> &RunningMeanStd {
         &self.stats
     }
+
+    /// Checks restored statistics for `dim`-dimensional observations ([`RunningMeanStd::check`]).
+    pub fn check(&self, dim: usize) -> std::result::Result<(), String> {
+        self.stats
+            .check(dim)
+            .map_err(|e| format!("observation statistics: {e}"))
+    }
 }
 
 /// Reward scaling by the running std of the discounted return.
@@ -137,6 +173,20 @@ impl RewardScaler {
         }
         (reward / (self.stats.var()[0] + 1e-8).sqrt()).clamp(-self.clip, self.clip)
     }
+
+    /// Checks restored state: the statistics ([`RunningMeanStd::check`]) and a finite running return.
+    pub fn check(&self) -> std::result::Result<(), String> {
+        self.stats
+            .check(1)
+            .map_err(|e| format!("reward statistics: {e}"))?;
+        if !self.discounted_return.is_finite() {
+            return Err(format!(
+                "reward statistics: running return {} is not finite",
+                self.discounted_return
+            ));
+        }
+        Ok(())
+    }
 }
 
 #[cfg(test)]
@@ -156,6 +206,35 @@ mod tests {
         let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / 5.0;
         assert!((rms.mean()[0] - mean).abs() < 1e-3);
         assert!((rms.var()[0] - var).abs() < 1e-3);
+    }
+
+    #[test]
+    fn long_run_statistics_pass_the_restore_check_and_corrupt_ones_do_not() {
+        // A constant entry's variance decays to 0; a long run's count is large. Both are valid states.
+        let mut rms = RunningMeanStd::new(2);
+        for _ in 0..2000 {
+            rms.update(&[3.0, 1e-3]);
+        }
+        rms.var[1] = 5e-324;
+        rms.count = 1e15;
+        rms.check(2).unwrap();
+        rms.var[0] = 0.0;
+        rms.check(2).unwrap();
+        assert!(rms.check(3).unwrap_err().contains("3 entries"));
+        for (field, value) in [
+            ("mean", f64::NAN),
+            ("var", -1e-9),
+            ("var", f64::INFINITY),
+            ("count", 0.0),
+        ] {
+            let mut bad = rms.clone();
+            match field {
+                "mean" => bad.mean[0] = value,
+                "var" => bad.var[0] = value,
+                _ => bad.count = value,
+            }
+            assert!(bad.check(2).is_err(), "{field} = {value} accepted");
+        }
     }
 
     #[test]

@@ -65,6 +65,8 @@ fn table2_penalties(alpha: f64, space: CimSpace) -> (ClipConfig, KlConfig, CimCo
     (
         ClipConfig { epsilon: 0.2 }, // T2
         KlConfig {
+            beta_min: None, // the printed rule is unbounded
+            beta_max: None,
             beta_init: 1.0,        // T2
             d_targ: 0.1,           // T2
             rule: BetaRule::Paper, // S2.2 as printed (errata §7)
@@ -314,6 +316,8 @@ pub fn modern(task: &str, algo: Algo, seed: u64, facts: TaskFacts) -> Config {
         },
         clip: ClipConfig { epsilon: 0.2 }, // CR/SB3
         kl: KlConfig {
+            beta_min: None, // Schulman et al. 2017 §4 give no bounds
+            beta_max: None,
             beta_init: 1.0,      // Schulman et al. 2017 §4
             d_targ: 0.01,        // Schulman et al. 2017 Table 2's best target
             rule: BetaRule::Ppo, // Schulman et al. 2017 §4

@@ -594,6 +594,12 @@ pub fn train_with_env(
                         .into(),
                 });
             }
+            let restored = |reason: String| AgentError::Checkpoint {
+                path: checkpoint_path.clone(),
+                reason,
+            };
+            state.obs_norm.check(facts.obs_dim).map_err(restored)?;
+            state.reward_scaler.check().map_err(restored)?;
             let mut policy = state.policy;
             policy.after_load();
             let mut agent = Agent::from_parts(
@@ -604,7 +610,13 @@ pub fn train_with_env(
                 state.log_std_adam,
                 state.critic_adam,
             )?;
-            agent.objective.set_state(&state.objective_state)?;
+            agent
+                .objective
+                .set_state(&state.objective_state)
+                .map_err(|e| match e {
+                    AgentError::Checkpoint { reason, .. } => restored(reason),
+                    other => other,
+                })?;
             let metrics = CsvAppender::open(
                 &out_dir.join(files::METRICS),
                 METRICS_HEADER,

@@ -18,11 +18,15 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn config(profile: &str, algo: Algo, sets: &[(&str, &str)]) -> Config {
+    config_on("pendulum", profile, algo, sets)
+}
+
+fn config_on(task: &str, profile: &str, algo: Algo, sets: &[(&str, &str)]) -> Config {
     let sets: Vec<(String, String)> = sets
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))
         .collect();
-    run::resolve_config(profile, "pendulum", algo, 0, None, &sets).unwrap()
+    run::resolve_config(profile, task, algo, 0, None, &sets).unwrap()
 }
 
 fn read(path: &Path) -> String {
@@ -186,8 +190,26 @@ fn same_seed_gives_identical_files() {
 
 /// Train N updates straight vs N/2, crash, resume: identical metrics (but wall time) and bit-identical parameters.
 fn resume_equals_uninterrupted(profile: &str, algo: Algo, sets: &[(&str, &str)], crash_after: u64) {
-    let cfg = config(profile, algo, sets);
-    let straight = tmp(&format!("straight-{profile}-{algo}"));
+    resume_equals_uninterrupted_on("pendulum", profile, algo, sets, crash_after);
+}
+
+/// [`resume_equals_uninterrupted`] on `task`; returns the uninterrupted run's metrics.csv lines (wall time cut).
+fn resume_equals_uninterrupted_on(
+    task: &str,
+    profile: &str,
+    algo: Algo,
+    sets: &[(&str, &str)],
+    crash_after: u64,
+) -> Vec<String> {
+    let cfg = config_on(task, profile, algo, sets);
+    // Tests run in parallel: the folder names tell apart every configuration.
+    let tag = {
+        use std::hash::{Hash, Hasher};
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        sets.hash(&mut h);
+        format!("{task}-{profile}-{algo}-{:x}", h.finish())
+    };
+    let straight = tmp(&format!("straight-{tag}"));
     let mut straight_reports = Vec::new();
     run::train(&cfg, &straight, |p| straight_reports.push(p.clone())).unwrap();
     // A fresh run restores nothing.
@@ -197,7 +219,7 @@ fn resume_equals_uninterrupted(profile: &str, algo: Algo, sets: &[(&str, &str)],
             .all(|p| p.restored_episodes == 0 && p.restored_env_steps == 0)
     );
 
-    let resumed = tmp(&format!("resumed-{profile}-{algo}"));
+    let resumed = tmp(&format!("resumed-{tag}"));
     // A crash right after update `crash_after` (one row past the checkpoint, so resume must cut it off).
     let crashed = catch_unwind(AssertUnwindSafe(|| {
         run::train(&cfg, &resumed, |p| {
@@ -206,17 +228,19 @@ fn resume_equals_uninterrupted(profile: &str, algo: Algo, sets: &[(&str, &str)],
             }
         })
     }));
-    assert!(crashed.is_err());
+    if let Ok(outcome) = &crashed {
+        panic!("{task} {profile} {algo}: no crash at update {crash_after}: {outcome:?}");
+    }
     assert!(!resumed.join(files::EVAL).exists());
     assert!(!run::checkpoint_finished(&resumed).unwrap());
     let mut first_resumed_report = None;
     let summary = run::train(&cfg, &resumed, |p| {
         first_resumed_report.get_or_insert_with(|| p.clone());
     })
-    .unwrap();
+    .unwrap_or_else(|e| panic!("{task} {profile} {algo}: resume failed: {e}"));
     assert!(summary.resumed);
 
-    let label = format!("{profile} {algo}");
+    let label = format!("{task} {profile} {algo}");
     // The resumed process reports what it restored (the counters after the checkpointed update), so that rates and
     // ETAs can count only its own work.
     let first = first_resumed_report.expect("the resumed run reports progress");
@@ -263,8 +287,136 @@ fn resume_equals_uninterrupted(profile: &str, algo: Algo, sets: &[(&str, &str)],
             .unwrap()
             .already_finished
     );
+    let metrics = metrics_without_wall_time(&straight);
     std::fs::remove_dir_all(straight).unwrap();
     std::fs::remove_dir_all(resumed).unwrap();
+    metrics
+}
+
+/// Short-run overrides giving six updates per profile, a checkpoint every two; the crash comes after update 3, one
+/// row past the checkpoint. Under `modern` (256-step rollouts) the checkpoint after update 2, at step 512, falls
+/// inside an episode on Pendulum (200-step episodes), so resume replays the episode's first 112 steps.
+fn short_run(profile: &str) -> Vec<(&'static str, &'static str)> {
+    let mut sets = vec![("run.checkpoint_every", "2"), ("eval.episodes", "2")];
+    match profile {
+        // One update per episode.
+        "paper" | "quick" => sets.push(("run.budget", "6")),
+        // An update once ≥ 256 transitions of 100-step episodes are stored: every third episode.
+        "released" => sets.push(("run.budget", "18")),
+        "modern" => sets.extend([
+            ("run.budget", "1536"),
+            ("update.batch_size", "256"),
+            ("update.minibatch_size", "64"),
+        ]),
+        other => panic!("no short run for {other}"),
+    }
+    sets
+}
+
+/// Every objective under every profile, on Pendulum and on Hopper (terminations, MuJoCo replay): a crash after a
+/// checkpoint and a resume give the uninterrupted run's files. `quick` is left out: with the budget overridden it
+/// is the `paper` configuration under another name.
+#[test]
+fn every_objective_and_profile_resumes_to_the_uninterrupted_files() {
+    for task in ["pendulum", "hopper"] {
+        for profile in ["paper", "released", "modern"] {
+            for &algo in Algo::ALL {
+                resume_equals_uninterrupted_on(task, profile, algo, &short_run(profile), 3);
+            }
+        }
+    }
+}
+
+/// The column of `name` in metrics.csv lines (header first).
+fn column(lines: &[String], name: &str) -> Vec<String> {
+    let index = lines[0].split(',').position(|c| c == name).unwrap();
+    lines[1..]
+        .iter()
+        .map(|l| l.split(',').nth(index).unwrap().to_owned())
+        .collect()
+}
+
+/// Runs driven to the extreme states training can reach resume exactly: β subnormal from the start and then 0
+/// (a target KL no update reaches halves β after every update), and σ pinned at the softplus floor σ_min or at the
+/// softplus∘tanh bound (an orthogonal output layer of gain 1000 saturates the std head).
+///
+/// Before the fix a checkpoint holding β = 0 was refused ("PPO-KL expects one positive β, got [0.0]").
+#[test]
+fn runs_at_extreme_states_resume_exactly() {
+    // The bounds are opt-in: no profile records them, so no existing run's config.toml changed.
+    for profile in agents::profile::PROFILES {
+        let text = config(profile, Algo::PpoKl, &[]).to_toml_string();
+        assert!(
+            !text.contains("beta_min") && !text.contains("beta_max"),
+            "{profile}"
+        );
+    }
+    let underflow = [("kl.beta_init", "5e-324"), ("kl.d_targ", "1e6")];
+    for task in ["pendulum", "hopper"] {
+        for profile in ["paper", "modern"] {
+            let mut sets = short_run(profile);
+            sets.extend(underflow);
+            let metrics = resume_equals_uninterrupted_on(task, profile, Algo::PpoKl, &sets, 3);
+            let beta: Vec<f64> = column(&metrics, "beta")
+                .iter()
+                .map(|b| b.parse().unwrap())
+                .collect();
+            assert_eq!(beta[0], 5e-324, "{task} {profile}: β of update 0");
+            assert!(
+                beta[1..].iter().all(|&b| b == 0.0),
+                "{task} {profile}: β after underflow {beta:?}"
+            );
+        }
+        // RLlib-style bounds hold β at its floor instead.
+        let mut sets = short_run("paper");
+        sets.extend([("kl.beta_min", "0.25"), ("kl.d_targ", "1e6")]);
+        let metrics = resume_equals_uninterrupted_on(task, "paper", Algo::PpoKl, &sets, 3);
+        assert_eq!(
+            column(&metrics, "beta")[2..],
+            ["0.25"; 4],
+            "{task}: β at kl.beta_min"
+        );
+    }
+    let saturate = [("policy.init", "orthogonal"), ("policy.head_gain", "1000")];
+    for (profile, floor) in [("paper", true), ("released", false)] {
+        let mut sets = short_run(profile);
+        sets.extend(saturate);
+        // Pendulum: saturated actions end Hopper's episodes within a few steps, too soon for six updates.
+        for &algo in Algo::ALL {
+            resume_equals_uninterrupted_on("pendulum", profile, algo, &sets, 3);
+        }
+        let cfg = config_on("pendulum", profile, Algo::PpoClip, &sets);
+        let dir = tmp(&format!("sigma-{profile}"));
+        run::train(&cfg, &dir, |_| {}).unwrap();
+        let policy = run::load_policy(&dir).unwrap();
+        let n = policy.n_actions();
+        // The network is nearly odd (tanh, biases ≈ 0), so o and −o push the std head to opposite ends.
+        let mut scratch = nn::SingleScratch::for_network(policy.net());
+        let (mut mean, mut log_std) = (vec![0.0; n], vec![0.0; n]);
+        let mut sigma = Vec::new();
+        for o in [0.5f32, 2.0, 5.0, -0.5, -2.0, -5.0] {
+            let obs = vec![o; policy.net().input_size()];
+            policy
+                .act(&obs, &mut scratch, &mut mean, &mut log_std)
+                .unwrap();
+            sigma.extend(log_std.iter().map(|l| l.exp()));
+        }
+        let at_bound = |s: f64| {
+            // Within 10⁻⁶ of σ_min = 10⁻³ (softplus reaches its floor only asymptotically), or of softplus(±1), the
+            // ends of softplus∘tanh's range (tanh saturates to ±1 in f64 from |x| ≈ 19 on).
+            if floor {
+                (s - cfg.policy.sigma_min).abs() < 1e-6
+            } else {
+                (s - agents::policy::softplus(1.0)).abs() < 1e-6
+                    || (s - agents::policy::softplus(-1.0)).abs() < 1e-6
+            }
+        };
+        assert!(
+            sigma.iter().any(|&s| at_bound(s)),
+            "{profile}: σ = {sigma:?}"
+        );
+        std::fs::remove_dir_all(dir).unwrap();
+    }
 }
 
 #[test]

@@ -11,6 +11,13 @@
 //! | `paper` (Section 2.2, as printed) | β/2 below d_targ/1.5 | 1.5·β above 1.5·d_targ |
 //! | `ppo` (Schulman et al. 2017 §4) | β/2 below d_targ/1.5 | 2·β above 1.5·d_targ |
 //! | `rllib` | 0.5·β below 0.5·d_targ | 1.5·β above 2·d_targ |
+//!
+//! **No bounds by default.** The rules are applied as printed, so β can halve until it is subnormal and then exactly
+//! 0 (under `paper`, PPO-KL on Swimmer seed 1 reaches 0 at update 2,796), or grow until it overflows. Every such β
+//! is a state training reaches, so a checkpoint holding it restores (only NaN, a negative β or a state of the wrong
+//! length is refused). The optional `kl.beta_min` / `kl.beta_max` clamp β after each adaptation, as RLlib and the
+//! PPO tutorial do; they are absent from every profile so that no profile's results change, and a config without
+//! them records no such keys.
 
 use divergence::batch::{DiagBatch, DiagGradOut, kl_diag_batch_grad_q};
 use serde::{Deserialize, Serialize};
@@ -29,6 +36,47 @@ pub struct KlConfig {
     pub d_targ: f64,
     /// Adaptation rule.
     pub rule: BetaRule,
+    /// Optional floor of the adapted β (≥ 0; absent = none, the printed rule).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta_min: Option<f64>,
+    /// Optional ceiling of the adapted β (> 0; absent = none, the printed rule).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub beta_max: Option<f64>,
+}
+
+impl KlConfig {
+    /// Checks β_init > 0, d_targ > 0 and the optional bounds: 0 ≤ β_min ≤ β_init ≤ β_max < ∞.
+    pub fn validate(&self) -> Result<()> {
+        for (key, v) in [("kl.beta_init", self.beta_init), ("kl.d_targ", self.d_targ)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(AgentError::out_of_range(key, v, "a finite value > 0"));
+            }
+        }
+        if let Some(lo) = self.beta_min
+            && !(lo.is_finite() && lo >= 0.0 && lo <= self.beta_init)
+        {
+            return Err(AgentError::out_of_range(
+                "kl.beta_min",
+                lo,
+                &format!("a finite value in [0, kl.beta_init = {}]", self.beta_init),
+            ));
+        }
+        if let Some(hi) = self.beta_max
+            && !(hi.is_finite() && hi >= self.beta_init)
+        {
+            return Err(AgentError::out_of_range(
+                "kl.beta_max",
+                hi,
+                &format!("a finite value ≥ kl.beta_init = {}", self.beta_init),
+            ));
+        }
+        Ok(())
+    }
+
+    fn clamp(&self, beta: f64) -> f64 {
+        let beta = self.beta_min.map_or(beta, |lo| beta.max(lo));
+        self.beta_max.map_or(beta, |hi| beta.min(hi))
+    }
 }
 
 /// The adapted β after an update whose batch-mean KL was `kl` (see the module table).
@@ -51,28 +99,19 @@ pub fn adapt_beta(rule: BetaRule, beta: f64, kl: f64, d_targ: f64) -> f64 {
 #[derive(Clone, Debug, PartialEq)]
 pub struct PpoKl {
     beta: f64,
-    d_targ: f64,
-    rule: BetaRule,
+    config: KlConfig,
     kl: Vec<f64>,
     grad_mean: Vec<f64>,
     grad_log_std: Vec<f64>,
 }
 
 impl PpoKl {
-    /// Checks β > 0 and d_targ > 0.
+    /// Checks the configuration ([`KlConfig::validate`]).
     pub fn new(config: &KlConfig) -> Result<Self> {
-        for (key, v) in [
-            ("kl.beta_init", config.beta_init),
-            ("kl.d_targ", config.d_targ),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(AgentError::out_of_range(key, v, "a finite value > 0"));
-            }
-        }
+        config.validate()?;
         Ok(Self {
             beta: config.beta_init,
-            d_targ: config.d_targ,
-            rule: config.rule,
+            config: config.clone(),
             kl: Vec::new(),
             grad_mean: Vec::new(),
             grad_log_std: Vec::new(),
@@ -127,7 +166,8 @@ impl Objective for PpoKl {
     }
 
     fn end_update(&mut self, mean_kl_old_new: f64) {
-        self.beta = adapt_beta(self.rule, self.beta, mean_kl_old_new, self.d_targ);
+        let c = &self.config;
+        self.beta = c.clamp(adapt_beta(c.rule, self.beta, mean_kl_old_new, c.d_targ));
     }
 
     fn coefficient(&self) -> Coefficient {
@@ -139,14 +179,22 @@ impl Objective for PpoKl {
     }
 
     fn set_state(&mut self, state: &[f64]) -> Result<()> {
+        // 0, subnormal and +∞ are reachable by repeated halving or growth; NaN and negative values are not.
+        let within_bounds = |b: f64| {
+            b >= 0.0
+                && self.config.beta_min.is_none_or(|lo| b >= lo)
+                && self.config.beta_max.is_none_or(|hi| b <= hi)
+        };
         match state {
-            [beta] if beta.is_finite() && *beta > 0.0 => {
+            [beta] if within_bounds(*beta) => {
                 self.beta = *beta;
                 Ok(())
             }
             other => Err(AgentError::Checkpoint {
                 path: "<objective state>".into(),
-                reason: format!("PPO-KL expects one positive β, got {other:?}"),
+                reason: format!(
+                    "PPO-KL expects one β ≥ 0 within [kl.beta_min, kl.beta_max] (when set), got {other:?}"
+                ),
             }),
         }
     }
@@ -155,6 +203,73 @@ impl Objective for PpoKl {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn kl_config(beta_min: Option<f64>, beta_max: Option<f64>) -> KlConfig {
+        KlConfig {
+            beta_init: 1.0,
+            d_targ: 0.1,
+            rule: BetaRule::Paper,
+            beta_min,
+            beta_max,
+        }
+    }
+
+    // Before the fix β = 0 (reached by halving under the printed rule) was refused on restore.
+    #[test]
+    fn every_reachable_beta_restores_and_invalid_ones_do_not() {
+        let mut kl = PpoKl::new(&kl_config(None, None)).unwrap();
+        for beta in [
+            0.0,
+            f64::MIN_POSITIVE / 4.0,
+            5e-324,
+            1.0,
+            f64::MAX,
+            f64::INFINITY,
+        ] {
+            kl.set_state(&[beta]).unwrap();
+            assert_eq!(kl.state(), vec![beta]);
+        }
+        for bad in [
+            vec![f64::NAN],
+            vec![-1.0],
+            vec![-0.0 - 1e-300],
+            vec![],
+            vec![1.0, 1.0],
+        ] {
+            assert!(kl.set_state(&bad).is_err(), "{bad:?} accepted");
+        }
+        // Halving from the smallest subnormal gives exactly 0, and 0 stays 0 under every rule.
+        assert_eq!(adapt_beta(BetaRule::Paper, 5e-324, 0.0, 0.1), 0.0);
+        assert_eq!(adapt_beta(BetaRule::Ppo, 0.0, 1e9, 0.1), 0.0);
+    }
+
+    #[test]
+    fn optional_bounds_clamp_and_are_validated() {
+        let mut kl = PpoKl::new(&kl_config(Some(0.25), Some(2.0))).unwrap();
+        for _ in 0..5 {
+            kl.end_update(0.0); // far below the band: halve
+        }
+        assert_eq!(kl.beta(), 0.25);
+        for _ in 0..10 {
+            kl.end_update(10.0); // far above: ×1.5
+        }
+        assert_eq!(kl.beta(), 2.0);
+        assert!(kl.set_state(&[0.1]).is_err(), "below beta_min");
+        assert!(kl.set_state(&[3.0]).is_err(), "above beta_max");
+        for (lo, hi, key) in [
+            (Some(-1.0), None, "kl.beta_min"),
+            (Some(2.0), None, "kl.beta_min"),
+            (Some(f64::NAN), None, "kl.beta_min"),
+            (None, Some(0.5), "kl.beta_max"),
+            (None, Some(f64::INFINITY), "kl.beta_max"),
+        ] {
+            let e = PpoKl::new(&kl_config(lo, hi)).unwrap_err();
+            assert!(
+                matches!(&e, AgentError::OutOfRange { key: k, .. } if k == key),
+                "{lo:?} {hi:?}: {e}"
+            );
+        }
+    }
 
     // The rules as printed (errata §7): the paper and PPO agree below the band and differ above it.
     #[test]
