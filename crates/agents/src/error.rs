@@ -111,6 +111,34 @@ pub enum AgentError {
         /// What is wrong.
         reason: String,
     },
+    /// Another process holds the run folder (it is training or evaluating it).
+    #[error(
+        "{dir} is in use by {holder}; wait for it to finish or stop it (a killed process's lock is released by \
+         the operating system)"
+    )]
+    RunLocked {
+        /// The run folder.
+        dir: PathBuf,
+        /// Who holds it: pid, host and start time, as its lock file says.
+        holder: String,
+    },
+    /// A `--set` or TOML override that contradicts a command-line flag (`task`, `algo`, `seed`, `profile`).
+    #[error(
+        "`{key}` = {overridden} (from {source_name}) contradicts {flag} {given}; change the flag instead, or drop \
+         the override"
+    )]
+    Contradiction {
+        /// The configuration key.
+        key: String,
+        /// The value the override sets.
+        overridden: String,
+        /// Where the override came from: `--set` or a file path.
+        source_name: String,
+        /// The flag it contradicts, e.g. `--task`.
+        flag: String,
+        /// The flag's value.
+        given: String,
+    },
     /// A run folder that cannot be evaluated or resumed (missing files, bad JSON, ...).
     #[error("run folder {path}: {reason}")]
     RunFolder {

@@ -11,6 +11,7 @@
 //! - [`run`]: a whole run in a run folder — [`run::train`], [`run::evaluate_run`] — following the run-folder
 //!   contract (`config.toml`, `run.json`, `metrics.csv`, `episodes.csv`, `eval.json`, `checkpoint.bin`).
 //! - [`record`]: the CSV and JSON writers.
+//! - [`lock`]: one owner per run folder (an OS lock held while training or evaluating).
 //!
 //! ```no_run
 //! use agents::{config::Algo, run};
@@ -27,6 +28,7 @@
 pub mod advantage;
 pub mod config;
 mod error;
+pub mod lock;
 pub mod normalizer;
 pub mod objective;
 pub mod policy;

@@ -30,6 +30,7 @@ use envs::{Env, EnvRng, Task};
 
 use crate::config::{BudgetUnit, Config, Trigger};
 use crate::error::{AgentError, Result};
+use crate::lock::RunLock;
 use crate::normalizer::{ObsNormalizer, RewardScaler};
 use crate::objective::Coefficient;
 use crate::policy::{Critic, Policy};
@@ -215,6 +216,8 @@ pub mod files {
     pub const EVAL: &str = "eval.json";
     /// Resumable state.
     pub const CHECKPOINT: &str = "checkpoint.bin";
+    /// The owner's lock (see [`crate::lock`]).
+    pub const LOCK: &str = crate::lock::LOCK_FILE;
 }
 
 /// The training loop's state.
@@ -542,6 +545,8 @@ pub fn train_with_env(
         mujoco_version: task.mujoco_version(),
     };
     std::fs::create_dir_all(out_dir).map_err(|e| AgentError::io(out_dir, e))?;
+    // Held until this function returns: a second process on the folder would replace the CSVs under this one.
+    let _lock = RunLock::acquire(out_dir)?;
     let config_path = out_dir.join(files::CONFIG);
     let config_toml = config_file_text(config, &facts);
     if config_path.exists() {
@@ -904,6 +909,8 @@ fn evaluate_in(
 /// Evaluates the policy saved in a run folder (its final `checkpoint.bin`) over `episodes` test episodes.
 pub fn evaluate_run(run_dir: &Path, episodes: u32, deterministic: bool) -> Result<EvalResult> {
     let (config, _) = read_config_file(&run_dir.join(files::CONFIG))?;
+    // A run being trained has a checkpoint that is replaced under us; refuse rather than evaluate a moving target.
+    let _lock = RunLock::acquire(run_dir)?;
     let state = load_state(&run_dir.join(files::CHECKPOINT))?;
     if episodes == 0 {
         return Err(AgentError::out_of_range("--episodes", 0, "an integer ≥ 1"));

@@ -669,3 +669,40 @@ fn a_nan_loss_stops_the_run_and_keeps_the_last_good_checkpoint() {
     assert!(!dir.join(files::EVAL).exists());
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// A second trainer or evaluator of a folder that is being trained is refused at once, naming the holder; before the
+/// lock, a second `train` replaced the first one's CSVs and the first "finished" with a fraction of its rows.
+#[test]
+fn a_folder_being_trained_has_one_owner() {
+    let cfg = config(
+        "paper",
+        Algo::PpoClip,
+        &[
+            ("run.budget", "4"),
+            ("run.checkpoint_every", "1"),
+            ("eval.episodes", "1"),
+        ],
+    );
+    let dir = tmp("one-owner");
+    let mut refusals = Vec::new();
+    run::train(&cfg, &dir, |p| {
+        if p.updates == 2 {
+            refusals.push(run::train(&cfg, &dir, |_| {}).unwrap_err());
+            refusals.push(run::evaluate_run(&dir, 1, true).unwrap_err());
+        }
+    })
+    .unwrap();
+    assert_eq!(refusals.len(), 2);
+    let pid = format!("pid {}", std::process::id());
+    for e in &refusals {
+        assert!(
+            matches!(e, AgentError::RunLocked { dir: d, holder } if d == &dir && holder.contains(&pid)),
+            "{e}"
+        );
+    }
+    // The first owner's files are whole, and the folder is free again once it returned.
+    assert_eq!(read(&dir.join(files::METRICS)).lines().count(), 1 + 4);
+    assert!(run::train(&cfg, &dir, |_| {}).unwrap().already_finished);
+    run::evaluate_run(&dir, 1, true).unwrap();
+    std::fs::remove_dir_all(dir).unwrap();
+}

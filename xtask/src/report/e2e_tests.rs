@@ -259,3 +259,38 @@ fn conflicting_duplicates_and_malformed_files_are_named() {
         .to_string();
     assert!(err.contains("episodes.csv:2: column 3 (`return`)"), "{err}");
 }
+
+/// A run whose CSVs disagree with its run.json is refused, naming the file and both counts. Before this check a run
+/// whose metrics.csv a second process had replaced (101 of 1,500 rows) was reported as if whole.
+#[test]
+fn row_counts_must_match_run_json() {
+    let root = TempDir::new("rows");
+    let dir = write_run(&root.0, "hopper", "ppo-clip", 0, Some((100.0, 1.0)));
+    load::load_runs(std::slice::from_ref(&root.0)).unwrap();
+    let metrics = std::fs::read_to_string(dir.join("metrics.csv")).unwrap();
+    let cut: String = metrics.split_inclusive('\n').take(3).collect();
+    std::fs::write(dir.join("metrics.csv"), cut).unwrap();
+    let err = load::load_runs(std::slice::from_ref(&root.0))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains(&dir.join("metrics.csv").display().to_string())
+            && err.contains("has 2 rows")
+            && err.contains("updates = 4"),
+        "{err}"
+    );
+    std::fs::write(dir.join("metrics.csv"), metrics).unwrap();
+    let episodes = std::fs::read_to_string(dir.join("episodes.csv")).unwrap();
+    std::fs::write(
+        dir.join("episodes.csv"),
+        format!("{episodes}6,840,1.0,120,false\n"),
+    )
+    .unwrap();
+    let err = load::load_runs(std::slice::from_ref(&root.0))
+        .unwrap_err()
+        .to_string();
+    assert!(
+        err.contains("episodes.csv has 7 rows") && err.contains("train_episodes = 6"),
+        "{err}"
+    );
+}

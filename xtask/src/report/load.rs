@@ -117,6 +117,22 @@ pub enum LoadError {
         /// The first part that differs.
         what: String,
     },
+    /// A CSV whose row count disagrees with what `run.json` says the run did (e.g. a second process replaced it).
+    #[error(
+        "{path} has {rows} rows, but {info} says {field} = {expected}; the run folder is inconsistent"
+    )]
+    RowCount {
+        /// The CSV.
+        path: PathBuf,
+        /// Its data rows.
+        rows: usize,
+        /// The `run.json` beside it.
+        info: PathBuf,
+        /// The `run.json` field (`updates` or `train_episodes`).
+        field: &'static str,
+        /// That field's value.
+        expected: u64,
+    },
     /// A folder named `seed-<n>` without `run.json` whose path does not say which run it is.
     #[error("{path}: no run.json, and the path is not <profile>/<task>/<algo>/seed-<n>")]
     Unidentified {
@@ -590,20 +606,48 @@ fn load_raw(dir: &Path) -> Result<Run, LoadError> {
     let mut binned = Binned::default();
     let episodes_path = dir.join("episodes.csv");
     // Parsed here first for errors that name line, column and field; then binned as a record bins them.
+    let mut episode_rows = None;
     if let Some(t) = read_optional(&episodes_path)? {
-        parse_episodes(&episodes_path, &t)?;
+        episode_rows = Some(parse_episodes(&episodes_path, &t)?.len());
         binned.episodes = Some(
             agents::run_record::bin_episodes(&episodes_path, &t)
                 .map_err(|e| record_error(&episodes_path, e))?,
         );
     }
     let metrics_path = dir.join("metrics.csv");
+    let mut metrics_rows = None;
     if let Some(t) = read_optional(&metrics_path)? {
-        parse_metrics(&metrics_path, &t)?;
+        metrics_rows = Some(parse_metrics(&metrics_path, &t)?.len());
         let (series, counts) = agents::run_record::bin_metrics(&metrics_path, &t)
             .map_err(|e| record_error(&metrics_path, e))?;
         binned.metrics = Some(series);
         binned.update_counts = Some(counts);
+    }
+    // One metrics row per update and one episodes row per training episode (the run-format contract). Baselines
+    // write neither CSV, and run.json files without the counts are older writers': nothing to check then.
+    if let Some(info) = &info {
+        let checks = [
+            (&metrics_path, metrics_rows, "updates", info.updates),
+            (
+                &episodes_path,
+                episode_rows,
+                "train_episodes",
+                info.train_episodes,
+            ),
+        ];
+        for (path, rows, field, expected) in checks {
+            if let (Some(rows), Some(expected)) = (rows, expected)
+                && rows as u64 != expected
+            {
+                return Err(LoadError::RowCount {
+                    path: path.clone(),
+                    rows,
+                    info: info_path.clone(),
+                    field,
+                    expected,
+                });
+            }
+        }
     }
     Ok(Run {
         key,
