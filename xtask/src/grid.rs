@@ -144,7 +144,12 @@ pub fn enumerate(profile: &str, tasks: &[String], algos: &[String], seeds: &[u64
     runs
 }
 
-/// Parses a seed list: `0,1,2,3`, a range `0..4` (end excluded) or a single count-free seed `7`.
+/// Most seeds one grid may name. Every seed is a full training run of every task and algorithm, so 10,000 is far
+/// beyond any study, and the bound turns `--seeds 0..100000000000` into an error instead of an allocation abort.
+pub const MAX_SEEDS: u64 = 10_000;
+
+/// Parses a seed list: `0,1,2,3`, a range `0..4` (end excluded) or a single count-free seed `7`; at most
+/// [`MAX_SEEDS`] seeds.
 pub fn parse_seeds(text: &str) -> anyhow::Result<Vec<u64>> {
     let text = text.trim();
     if let Some((start, end)) = text.split_once("..") {
@@ -157,6 +162,13 @@ pub fn parse_seeds(text: &str) -> anyhow::Result<Vec<u64>> {
         if end <= start {
             bail!("--seeds `{text}`: the range is empty (the end is excluded)");
         }
+        if end - start > MAX_SEEDS {
+            bail!(
+                "--seeds `{text}`: {} seeds; at most {MAX_SEEDS} (each seed is a training run of every task and \
+                 algorithm)",
+                end - start
+            );
+        }
         return Ok((start..end).collect());
     }
     let seeds = text
@@ -167,6 +179,12 @@ pub fn parse_seeds(text: &str) -> anyhow::Result<Vec<u64>> {
                 .with_context(|| format!("--seeds `{text}`: `{s}` is not a seed"))
         })
         .collect::<anyhow::Result<Vec<u64>>>()?;
+    if seeds.len() as u64 > MAX_SEEDS {
+        bail!(
+            "--seeds: {} seeds; at most {MAX_SEEDS} (each seed is a training run of every task and algorithm)",
+            seeds.len()
+        );
+    }
     let mut unique = seeds.clone();
     unique.sort_unstable();
     unique.dedup();
@@ -249,6 +267,13 @@ mod tests {
         assert!(parse_seeds("4..4").is_err());
         assert!(parse_seeds("1,1").is_err());
         assert!(parse_seeds("x").unwrap_err().to_string().contains("`x`"));
+        // Before the bound this collected 10¹¹ seeds and aborted on allocation (rc 134).
+        let message = parse_seeds("0..100000000000").unwrap_err().to_string();
+        assert!(
+            message.contains("0..100000000000") && message.contains("at most 10000"),
+            "{message}"
+        );
+        assert_eq!(parse_seeds("0..10000").unwrap().len(), 10_000);
     }
 
     #[test]

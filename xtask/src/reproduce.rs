@@ -199,10 +199,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         pending.len()
     );
 
-    let jobs = args
-        .jobs
-        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
-        .max(1);
+    let jobs = workers(args.jobs, pending.len())?;
     let finished_before = runs.len() - pending.len();
     let failures = run_pool(&plan, pending, finished_before, jobs, args.progress_every)?;
 
@@ -285,6 +282,29 @@ fn check_records(plan: &Plan, run: &RunSpec) -> anyhow::Result<bool> {
         found = true;
     }
     Ok(found)
+}
+
+/// Most `--jobs` accepted: every worker is a thread with its own environment and networks, and on any machine this
+/// project targets far fewer are useful; a larger value is a typo, not a request.
+const MAX_JOBS: usize = 1024;
+
+/// The number of worker threads: `--jobs` (default: the number of cores), at most [`MAX_JOBS`], and never more than
+/// there are pending runs (an idle worker only costs a thread and a progress bar). Says so when it starts fewer.
+fn workers(requested: Option<usize>, pending: usize) -> anyhow::Result<usize> {
+    if let Some(jobs) = requested
+        && !(1..=MAX_JOBS).contains(&jobs)
+    {
+        bail!("--jobs {jobs} is out of range: expected 1 to {MAX_JOBS}");
+    }
+    let jobs =
+        requested.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+    if pending > 0 && jobs > pending {
+        println!(
+            "reproduce: starting {pending} workers, not {jobs}: only {pending} runs are pending"
+        );
+        return Ok(pending);
+    }
+    Ok(jobs.max(1))
 }
 
 /// Trains the pending runs on `jobs` threads, with their progress shown by `progress::Monitor` (bars on a

@@ -258,6 +258,13 @@ fn bad_arguments_name_the_value() {
         ("--seeds", "1..1", "1..1"),
         ("--shard", "3/2", "3/2"),
         ("--profile", "papr", "papr"),
+        // These three aborted on allocation (rc 134) or started 100,000 threads before they were bounded.
+        ("--seeds", "0..100000000000", "at most 10000"),
+        ("--jobs", "100000", "--jobs 100000"),
+        ("--jobs", "0", "--jobs 0"),
+        // An override of a grid dimension filed Hopper runs under the folder names of the requested task.
+        ("--set", "task=hopper", "contradicts --task swimmer"),
+        ("--set", "policy.hidden=[100000,100000]", "policy.hidden"),
     ] {
         let output = xtask()
             .args(["reproduce", flag, value, "--results"])

@@ -479,6 +479,27 @@ fn first_difference(
     }
 }
 
+/// Largest network [`Config::validate`] accepts: 2²⁴ ≈ 16.8 M parameters, ≈ 335 MB at 20 bytes each (f32 value,
+/// gradient, two Adam moments, and θ_old for the policy). Continuous-control PPO uses 10³–10⁵ (the paper's 128-128
+/// actor on Humanoid: ≈ 80 k), so the bound only stops inputs that would abort on allocation.
+pub const MAX_NETWORK_PARAMS: u128 = 1 << 24;
+
+/// Largest `update.batch_size` [`Config::validate`] accepts: 2²⁰ transitions. A rollout of that many Humanoid
+/// transitions already holds ≈ 1.6 GB of observations; PPO batches are 10²–10⁴.
+pub const MAX_BATCH_SIZE: usize = 1 << 20;
+
+/// Parameters of a dense network `inputs → hidden… → outputs` (weights and biases), without overflow.
+fn network_params(inputs: usize, hidden: &[usize], outputs: usize) -> u128 {
+    let mut total: u128 = 0;
+    let mut fan_in = inputs as u128;
+    for &width in hidden.iter().chain(std::iter::once(&outputs)) {
+        let width = width as u128;
+        total = total.saturating_add(fan_in.saturating_mul(width).saturating_add(width));
+        fan_in = width;
+    }
+    total
+}
+
 impl Config {
     /// The configuration as a TOML table.
     pub fn to_table(&self) -> toml::Table {
@@ -673,7 +694,8 @@ impl Config {
                 Err(AgentError::out_of_range(key, v, "an integer ≥ 1"))
             }
         }
-        self.task
+        let task = self
+            .task
             .parse::<envs::Task>()
             .map_err(|e| AgentError::UnknownTask {
                 name: self.task.clone(),
@@ -692,6 +714,37 @@ impl Config {
                     "widths ≥ 1",
                 ));
             }
+        }
+        let spec = task.spec();
+        let policy_outputs = match self.policy.std {
+            StdParam::StateIndependent => spec.act_dim,
+            StdParam::Softplus | StdParam::SoftplusTanh => 2 * spec.act_dim,
+        };
+        for (key, hidden, outputs) in [
+            ("policy.hidden", &self.policy.hidden, policy_outputs),
+            ("critic.hidden", &self.critic.hidden, 1),
+        ] {
+            let params = network_params(spec.obs_dim, hidden, outputs);
+            if params > MAX_NETWORK_PARAMS {
+                return Err(AgentError::out_of_range(
+                    key,
+                    format!("{hidden:?} ({params} parameters on {})", self.task),
+                    &format!(
+                        "at most {MAX_NETWORK_PARAMS} parameters per network (each takes 20 bytes: value, \
+                         gradient, two Adam moments, θ_old)"
+                    ),
+                ));
+            }
+        }
+        if self.update.batch_size > MAX_BATCH_SIZE {
+            return Err(AgentError::out_of_range(
+                "update.batch_size",
+                self.update.batch_size,
+                &format!(
+                    "at most {MAX_BATCH_SIZE} transitions (a rollout keeps every observation, action and its \
+                     per-state statistics in memory)"
+                ),
+            ));
         }
         non_negative("policy.sigma_min", self.policy.sigma_min)?;
         if !self.policy.log_std_init.is_finite() {

@@ -855,7 +855,8 @@ fn evaluate_in(
     let mut obs_raw = Vec::new();
     let mut obs = vec![0.0f32; env.observation_space().dim()];
     let (mut mean, mut log_std, mut action) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
-    let mut returns = Vec::with_capacity(episodes as usize);
+    // Capacity capped: `episodes` is user input, and a huge count must fail as slowly as it runs, not abort here.
+    let mut returns = Vec::with_capacity((episodes as usize).min(1 << 16));
     let (mut saturated, mut components) = (0u64, 0u64);
     let tolerance: Vec<f64> = low
         .iter()
@@ -960,11 +961,37 @@ pub fn resolve_config(
 ) -> Result<Config> {
     let facts = task_facts(task)?;
     let mut config = crate::profile::resolve(profile, task, algo, seed, facts)?;
+    // An override of what the flags name would train one run under another's name (and folder).
+    let contradiction = |config: &Config, source_name: &str| -> Result<()> {
+        let checks = [
+            ("task", config.task.clone(), "--task", task.to_owned()),
+            ("algo", config.algo.to_string(), "--algo", algo.to_string()),
+            ("seed", config.seed.to_string(), "--seed", seed.to_string()),
+            (
+                "profile",
+                config.profile.clone(),
+                "--profile",
+                profile.to_owned(),
+            ),
+        ];
+        match checks.into_iter().find(|(_, set, _, given)| set != given) {
+            Some((key, overridden, flag, given)) => Err(AgentError::Contradiction {
+                key: key.to_owned(),
+                overridden,
+                source_name: source_name.to_owned(),
+                flag: flag.to_owned(),
+                given,
+            }),
+            None => Ok(()),
+        }
+    };
     if let Some(path) = config_file {
         config.apply_toml_file(path)?;
+        contradiction(&config, &path.display().to_string())?;
     }
     for (k, v) in sets {
         config.apply_set(k, v)?;
+        contradiction(&config, "--set")?;
     }
     config.validate()?;
     Ok(config)

@@ -706,3 +706,56 @@ fn a_folder_being_trained_has_one_owner() {
     run::evaluate_run(&dir, 1, true).unwrap();
     std::fs::remove_dir_all(dir).unwrap();
 }
+
+/// Overrides of what the flags name are refused (before, `--set task=hopper` with `--task pendulum` trained Hopper),
+/// and sizes that used to abort on allocation (rc 134) are typed errors naming the key.
+#[test]
+fn contradicting_overrides_and_huge_sizes_are_errors() {
+    let resolve = |file: Option<&Path>, sets: &[(&str, &str)]| {
+        let sets: Vec<(String, String)> = sets
+            .iter()
+            .map(|(k, v)| (k.to_string(), v.to_string()))
+            .collect();
+        run::resolve_config("paper", "pendulum", Algo::PpoKl, 0, file, &sets)
+    };
+    for (key, value, flag) in [
+        ("task", "hopper", "--task"),
+        ("algo", "ppo-clip", "--algo"),
+        ("seed", "1", "--seed"),
+        ("profile", "modern", "--profile"),
+    ] {
+        let e = resolve(None, &[(key, value)]).unwrap_err();
+        assert!(
+            matches!(&e, AgentError::Contradiction { key: k, flag: f, source_name, .. }
+                if k == key && f == flag && source_name == "--set"),
+            "{key}={value}: {e}"
+        );
+    }
+    // Restating a flag's own value is not a contradiction.
+    resolve(None, &[("task", "pendulum"), ("seed", "0")]).unwrap();
+    let dir = tmp("contradiction");
+    std::fs::create_dir_all(&dir).unwrap();
+    let file = dir.join("over.toml");
+    std::fs::write(&file, "algo = \"ppo-cim\"\n").unwrap();
+    let e = resolve(Some(&file), &[]).unwrap_err();
+    assert!(
+        matches!(&e, AgentError::Contradiction { key, source_name, .. }
+            if key == "algo" && source_name.ends_with("over.toml")),
+        "{e}"
+    );
+    std::fs::remove_dir_all(&dir).unwrap();
+
+    for (key, value) in [
+        ("policy.hidden", "[100000, 100000]"),
+        ("critic.hidden", "[5000, 5000, 5000]"),
+        ("update.batch_size", "10000000000"),
+    ] {
+        let e = resolve(None, &[(key, value)]).unwrap_err();
+        assert!(
+            matches!(&e, AgentError::OutOfRange { key: k, .. } if k == key),
+            "{key}={value}: {e}"
+        );
+    }
+    // The largest accepted networks are far above every profile's.
+    resolve(None, &[("policy.hidden", "[2048, 2048]")]).unwrap();
+}
