@@ -80,7 +80,7 @@ pub fn evaluate(
     let high = env.action_space().high().to_vec();
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut action = vec![0.0; low.len()];
-    let mut returns = Vec::with_capacity(episodes);
+    let mut returns = Vec::with_capacity(episodes.min(1 << 16));
     let mut env_steps = 0;
     for episode in 0..episodes {
         env.reset(Some(seed.wrapping_add(episode as u64)));
@@ -119,6 +119,7 @@ pub fn write_run(
     episodes: usize,
     episode_cap: usize,
     seed: u64,
+    variant: Option<&str>,
 ) -> anyhow::Result<BaselineEval> {
     let started = std::time::Instant::now();
     let eval = evaluate(task, baseline, episodes, episode_cap, seed)?;
@@ -138,6 +139,7 @@ pub fn write_run(
         updates: 0,
         finished: true,
         machine: agents::record::machine_description(),
+        variant: variant.map(str::to_owned),
     };
     let eval_json = EvalResult::from_returns(eval.returns.clone(), baseline == Baseline::Zero);
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;

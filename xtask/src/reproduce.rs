@@ -79,6 +79,11 @@ pub struct Args {
     #[arg(long, value_name = "SECONDS", env = "XTASK_PROGRESS_EVERY", default_value = crate::progress::DEFAULT_EVERY_S,
           value_parser = crate::progress::parse_interval)]
     pub progress_every: Duration,
+    /// Train this grid as a named variant of the profile, into `<results>/<profile>@<NAME>/` (recorded in every
+    /// run's config.toml and run.json), e.g. `--variant adv-norm --set advantage.normalize=true`. Without it, a
+    /// finished run whose recorded configuration differs from the requested one is an error.
+    #[arg(long, value_name = "NAME")]
+    pub variant: Option<String>,
 }
 
 /// What every run of one invocation shares.
@@ -92,6 +97,19 @@ pub struct Plan {
     pub results: PathBuf,
     /// Records trees whose runs count as finished.
     pub records: Vec<PathBuf>,
+    /// `--variant`: recorded in every run's configuration.
+    pub variant: Option<String>,
+}
+
+impl Plan {
+    /// The folder under the results root, and the report's profile label: `<profile>` or `<profile>@<variant>`,
+    /// as records label a variant (`agents::run_record::RunRecord::profile_label`).
+    pub fn folder(&self) -> String {
+        match &self.variant {
+            Some(variant) => format!("{}@{variant}", self.profile),
+            None => self.profile.clone(),
+        }
+    }
 }
 
 /// A checked invocation: its plan and the runs of its grid (shard).
@@ -143,11 +161,20 @@ pub fn prepare(args: &Args) -> anyhow::Result<Prepared> {
         overrides.push(("eval.episodes".to_owned(), episodes.to_string()));
     }
     overrides.extend(crate::train::parse_sets(&args.overrides)?);
+    if let Some(name) = &args.variant
+        && !agents::config::is_folder_safe_name(name)
+    {
+        bail!(
+            "--variant `{name}`: expected 1 to 64 characters from A-Z, a-z, 0-9, `-`, `_`, `.` (it names a \
+             results folder)"
+        );
+    }
     let plan = Plan {
         profile: profile.clone(),
         overrides,
         results: args.results.clone(),
         records: args.records.clone(),
+        variant: args.variant.clone(),
     };
     // Resolve one configuration up front so that a bad --set fails before any run starts.
     for task in &tasks {
@@ -169,7 +196,7 @@ pub fn prepare(args: &Args) -> anyhow::Result<Prepared> {
         algos_and_baselines.extend(BASELINES.iter().map(|s| (*s).to_owned()));
     }
     let runs = shard.select(grid::enumerate(
-        &profile,
+        &plan.folder(),
         &tasks,
         &algos_and_baselines,
         &seeds,
@@ -187,7 +214,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let mut pending: Vec<RunSpec> = Vec::new();
     for run in &runs {
         let recorded = check_records(&plan, run)?;
-        if !recorded && !run.is_finished(&plan.results) {
+        if run.is_finished(&plan.results) {
+            check_finished_config(&plan, run)?;
+        } else if !recorded {
             pending.push(run.clone());
         }
     }
@@ -204,9 +233,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let failures = run_pool(&plan, pending, finished_before, jobs, args.progress_every)?;
 
     if !args.no_report {
-        let profile_root = plan.results.join(&plan.profile);
+        let profile_root = plan.results.join(plan.folder());
         let roots: Vec<PathBuf> = std::iter::once(profile_root.clone())
-            .chain(plan.records.iter().map(|r| r.join(&plan.profile)))
+            .chain(plan.records.iter().map(|r| r.join(plan.folder())))
             .filter(|r| r.is_dir())
             .collect();
         if !roots.is_empty() {
@@ -214,7 +243,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             let report_args = crate::report::Args {
                 results: roots,
                 out: Some(out.clone()),
-                profile: Some(plan.profile.clone()),
+                profile: Some(plan.folder()),
                 ..crate::report::Args::default()
             };
             crate::report::generate(&report_args)
@@ -270,7 +299,7 @@ fn check_records(plan: &Plan, run: &RunSpec) -> anyhow::Result<bool> {
         }
         // A record inside the raw folder itself was written from it by training; the report checks that pair.
         if run.is_finished(&plan.results) && path.parent() != Some(raw_dir.as_path()) {
-            let raw = agents::run_record::RunRecord::from_run_dir(&raw_dir, None)?;
+            let raw = agents::run_record::RunRecord::from_run_dir(&raw_dir, plan.variant.clone())?;
             if let Some(what) = record.disagreement(&raw) {
                 bail!(
                     "{run}: the record {} and the raw folder {} disagree ({what})",
@@ -408,6 +437,7 @@ fn execute(plan: &Plan, run: &RunSpec, progress: &RunMonitor<'_>) -> anyhow::Res
             episodes,
             reference.run.episode_cap as usize,
             run.seed,
+            plan.variant.as_deref(),
         )?;
         return Ok(());
     }
@@ -420,7 +450,7 @@ fn execute(plan: &Plan, run: &RunSpec, progress: &RunMonitor<'_>) -> anyhow::Res
 /// The resolved configuration of one run of the grid.
 fn run_config(plan: &Plan, run: &RunSpec) -> anyhow::Result<agents::config::Config> {
     let algo: Algo = run.algo.parse()?;
-    let config = agents::run::resolve_config(
+    let mut config = agents::run::resolve_config(
         &plan.profile,
         &run.task,
         algo,
@@ -429,5 +459,20 @@ fn run_config(plan: &Plan, run: &RunSpec) -> anyhow::Result<agents::config::Conf
         &plan.overrides,
     )
     .with_context(|| format!("configuring {run}"))?;
+    config.variant = plan.variant.clone();
     Ok(config)
+}
+
+/// Refuses to reuse a finished run whose recorded `config.toml` is not the configuration this invocation asks for
+/// (e.g. the same grid with another `--set`): the error names the first differing key and both values. Baselines
+/// record no configuration and are not checked.
+fn check_finished_config(plan: &Plan, run: &RunSpec) -> anyhow::Result<()> {
+    if Baseline::from_name(&run.algo).is_some() {
+        return Ok(());
+    }
+    let config = run_config(plan, run)?;
+    agents::run::check_recorded_config(&run.dir(&plan.results), &config).with_context(|| {
+        format!("{run} is finished under another configuration; it is never reused silently")
+    })?;
+    Ok(())
 }

@@ -277,3 +277,87 @@ fn bad_arguments_name_the_value() {
     }
     let _ = std::fs::remove_dir_all(&results);
 }
+
+/// A finished run is never reused under another configuration: the same grid with another `--set` is an error naming
+/// the first differing key and both values (before, it printed "1 finished, 0 to run" and reported the old run), and
+/// `--variant NAME` trains the changed grid into `<profile>+<NAME>/` instead, recorded in the run.
+#[test]
+fn finished_runs_are_not_reused_under_another_config() {
+    let results = scratch("variant");
+    let grid = |extra: &[&str]| -> Vec<String> {
+        [
+            "reproduce",
+            "--tasks",
+            "pendulum",
+            "--algos",
+            "ppo-clip",
+            "--seeds",
+            "0",
+            "--episodes",
+            "2",
+            "--eval-episodes",
+            "1",
+            "--no-baselines",
+            "--results",
+        ]
+        .iter()
+        .map(|s| (*s).to_owned())
+        .chain([results.to_string_lossy().into_owned()])
+        .chain(extra.iter().map(|s| (*s).to_owned()))
+        .collect()
+    };
+    run_ok(xtask().args(grid(&["--no-report"])));
+    let base_eval = results.join("paper/pendulum/ppo-clip/seed-0/eval.json");
+    let before = std::fs::read_to_string(&base_eval).expect("eval.json");
+
+    let output = xtask()
+        .args(grid(&["--no-report", "--set", "advantage.normalize=true"]))
+        .output()
+        .expect("xtask runs");
+    assert!(
+        !output.status.success(),
+        "a changed config reused a finished run"
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
+    assert!(
+        stderr.contains("`advantage.normalize`: stored false, requested true")
+            && stderr.contains("paper/pendulum/ppo-clip/seed-0"),
+        "{stderr}"
+    );
+    assert_eq!(
+        std::fs::read_to_string(&base_eval).expect("eval.json"),
+        before
+    );
+
+    let output = run_ok(xtask().args(grid(&[
+        "--variant",
+        "adv-norm",
+        "--set",
+        "advantage.normalize=true",
+    ])));
+    let stdout = String::from_utf8_lossy(&output.stdout);
+    assert!(stdout.contains("1 runs, 0 finished, 1 to run"), "{stdout}");
+    let variant = results.join("paper+adv-norm");
+    let run = variant.join("pendulum/ppo-clip/seed-0");
+    let config = std::fs::read_to_string(run.join("config.toml")).expect("config.toml");
+    assert!(
+        config.contains("variant = \"adv-norm\"") && config.contains("normalize = true"),
+        "{config}"
+    );
+    let info = std::fs::read_to_string(run.join("run.json")).expect("run.json");
+    assert!(info.contains("\"variant\": \"adv-norm\""), "{info}");
+    let table = std::fs::read_to_string(variant.join("report/table3.md")).expect("variant report");
+    assert!(table.contains("paper+adv-norm"), "{table}");
+    // The base run is untouched, and a bad variant name is refused.
+    assert_eq!(
+        std::fs::read_to_string(&base_eval).expect("eval.json"),
+        before
+    );
+    let output = xtask()
+        .args(grid(&["--variant", "../escape"]))
+        .output()
+        .expect("xtask runs");
+    assert!(!output.status.success());
+    assert!(String::from_utf8_lossy(&output.stderr).contains("--variant `../escape`"));
+    let _ = std::fs::remove_dir_all(&results);
+}

@@ -425,6 +425,11 @@ pub struct Config {
     pub cim: CimConfig,
     /// Evaluation.
     pub eval: EvalConfig,
+    /// The variant of the profile this run belongs to (`cargo xtask reproduce --variant NAME`, results under
+    /// `<profile>+<NAME>/`); absent for the profile itself, and then not written, so that adding the field changed
+    /// no recorded configuration.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variant: Option<String>,
 }
 
 /// Keys that a configuration may lack: they are written to `config.toml` only when set, so that adding them changed
@@ -498,6 +503,15 @@ fn network_params(inputs: usize, hidden: &[usize], outputs: usize) -> u128 {
         fan_in = width;
     }
     total
+}
+
+/// Whether `name` can name a variant: 1–64 characters from `[A-Za-z0-9._-]`, not starting with `.`.
+pub fn is_folder_safe_name(name: &str) -> bool {
+    (1..=64).contains(&name.len())
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
 }
 
 impl Config {
@@ -701,6 +715,15 @@ impl Config {
                 name: self.task.clone(),
                 reason: e.to_string(),
             })?;
+        if let Some(name) = &self.variant
+            && !is_folder_safe_name(name)
+        {
+            return Err(AgentError::out_of_range(
+                "variant",
+                format!("`{name}`"),
+                "1 to 64 characters from A-Z, a-z, 0-9, `-`, `_`, `.` (it names a results folder)",
+            ));
+        }
         nonzero("run.budget", self.run.budget)?;
         nonzero("run.episode_cap", u64::from(self.run.episode_cap))?;
         for (key, hidden) in [

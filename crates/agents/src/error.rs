@@ -91,7 +91,8 @@ pub enum AgentError {
     /// The run folder holds a run whose configuration differs from the requested one.
     #[error(
         "{dir} holds a run with a different configuration (first difference: `{key}`: stored {stored}, \
-         requested {requested}); use another --out folder or delete this one"
+         requested {requested}); train it into another folder (train: --out DIR; reproduce: --variant NAME) or \
+         delete this one"
     )]
     ConfigMismatch {
         /// The run folder.

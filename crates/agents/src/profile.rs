@@ -152,6 +152,7 @@ pub fn paper(task: &str, algo: Algo, seed: u64) -> Config {
             episodes: 100,       // S4 / Table 3: 100 test episodes
             deterministic: true, // Table 3 in the mean action (inf; the paper does not say; see the module docs)
         },
+        variant: None, // a profile itself; reproduce --variant names one
     }
 }
 
@@ -248,6 +249,7 @@ pub fn released(task: &str, algo: Algo, seed: u64) -> Config {
             episodes: 100,
             deterministic: true, // mean action: the same statistic as `paper` (module docs)
         },
+        variant: None, // a profile itself; reproduce --variant names one
     }
 }
 
@@ -333,6 +335,7 @@ pub fn modern(task: &str, algo: Algo, seed: u64, facts: TaskFacts) -> Config {
             episodes: 100,
             deterministic: true, // mean action: SB3 evaluate_policy's default
         },
+        variant: None, // a profile itself; reproduce --variant names one
     }
 }
 

@@ -280,6 +280,9 @@ pub struct RunInfo {
     pub finished: bool,
     /// Machine description (`nproc` × CPU model).
     pub machine: String,
+    /// The profile variant (`reproduce --variant NAME`), absent for the profile itself.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variant: Option<String>,
 }
 
 /// `eval.json` (run-format contract).

@@ -129,6 +129,22 @@ pub fn read_config_file(path: &Path) -> Result<(Config, Option<Facts>)> {
     Ok((config, facts))
 }
 
+/// Checks that the run folder `dir`'s recorded `config.toml` is `config`: [`AgentError::ConfigMismatch`] names the
+/// first differing dotted key with both values. Returns the recorded facts. Used before training into a folder and
+/// before `reproduce` reuses a finished run, so that no result is ever reused under another configuration.
+pub fn check_recorded_config(dir: &Path, config: &Config) -> Result<Option<Facts>> {
+    let (stored, facts) = read_config_file(&dir.join(files::CONFIG))?;
+    match stored.first_difference(config) {
+        Some((key, stored, requested)) => Err(AgentError::ConfigMismatch {
+            dir: dir.to_owned(),
+            key,
+            stored,
+            requested,
+        }),
+        None => Ok(facts),
+    }
+}
+
 /// The in-progress episode, as a checkpoint stores it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 struct EpisodeProgress {
@@ -487,6 +503,7 @@ impl Runner {
             updates: self.updates,
             finished,
             machine: machine_description(),
+            variant: self.config.variant.clone(),
         }
     }
 }
@@ -550,15 +567,7 @@ pub fn train_with_env(
     let config_path = out_dir.join(files::CONFIG);
     let config_toml = config_file_text(config, &facts);
     if config_path.exists() {
-        let (stored, stored_facts) = read_config_file(&config_path)?;
-        if let Some((key, s, r)) = stored.first_difference(config) {
-            return Err(AgentError::ConfigMismatch {
-                dir: out_dir.to_owned(),
-                key,
-                stored: s,
-                requested: r,
-            });
-        }
+        let stored_facts = check_recorded_config(out_dir, config)?;
         if let Some(sf) = stored_facts
             && sf != facts
         {

@@ -173,6 +173,9 @@ pub struct RunInfo {
     pub finished: Option<bool>,
     /// Machine description.
     pub machine: Option<String>,
+    /// The profile variant (`reproduce --variant NAME`): the run belongs to profile `<profile>+<NAME>`.
+    #[serde(default)]
+    pub variant: Option<String>,
 }
 
 /// `eval.json`: the evaluation after training in the profile's Table-3 mode, and the other mode when recorded.
@@ -585,7 +588,10 @@ fn load_raw(dir: &Path) -> Result<Run, LoadError> {
         .transpose()?;
     let key = match &info {
         Some(i) => RunKey {
-            profile: i.profile.clone(),
+            profile: match &i.variant {
+                Some(variant) => format!("{}+{variant}", i.profile),
+                None => i.profile.clone(),
+            },
             task: i.task.clone(),
             algo: i.algo.clone(),
             seed: i.seed,
