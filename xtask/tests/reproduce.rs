@@ -4,7 +4,6 @@
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
-use std::time::{Duration, Instant};
 
 fn xtask() -> Command {
     let mut command = Command::new(env!("CARGO_BIN_EXE_xtask"));
@@ -172,81 +171,191 @@ fn tiny_grid_reports_skips_and_shards() {
     let _ = std::fs::remove_dir_all(&sharded);
 }
 
-#[test]
-fn killed_run_resumes_to_the_uninterrupted_result() {
-    let args = |results: &Path| -> Vec<String> {
-        [
-            "reproduce",
-            "--tasks",
-            "pendulum",
-            "--algos",
-            "ppo-kl",
-            "--seeds",
-            "3",
-            "--episodes",
-            "300",
-            "--eval-episodes",
-            "2",
-            "--set",
-            "run.checkpoint_every=5",
-            "--no-baselines",
-            "--no-report",
-            "--results",
-        ]
-        .iter()
-        .map(|s| (*s).to_owned())
-        .chain([results.to_string_lossy().into_owned()])
-        .collect()
-    };
-    let straight = scratch("straight");
-    run_ok(xtask().args(args(&straight)));
+/// A grid of PPO-KL on Pendulum and Hopper (one seed, 12 episodes = 12 updates each under `paper`, a checkpoint
+/// every 2 updates, 3 test episodes), one job so that the fault counter's visits come in a fixed order: Pendulum's
+/// updates 1–12, its checkpoints 1–6 (five periodic, one final) and evaluation episodes 1–3, then Hopper's.
+fn fault_grid(results: &Path, algos: &str, sets: &[&str], jobs: &str) -> Vec<String> {
+    let mut args: Vec<String> = [
+        "reproduce",
+        "--tasks",
+        "pendulum,hopper",
+        "--algos",
+        algos,
+        "--seeds",
+        "3",
+        "--episodes",
+        "12",
+        "--eval-episodes",
+        "3",
+        "--set",
+        "run.checkpoint_every=2",
+        "--no-baselines",
+        "--no-report",
+        "--jobs",
+        jobs,
+    ]
+    .iter()
+    .map(|s| (*s).to_owned())
+    .collect();
+    for set in sets {
+        args.extend(["--set".to_owned(), (*set).to_owned()]);
+    }
+    args.extend([
+        "--results".to_owned(),
+        results.to_string_lossy().into_owned(),
+    ]);
+    args
+}
 
-    let killed = scratch("killed");
-    let run_dir = killed.join("paper/pendulum/ppo-kl/seed-3");
-    let mut child = xtask()
-        .args(args(&killed))
+/// Every result file of every run folder below `root`, as the comparison with an uninterrupted run sees it: the
+/// wall-clock values (metrics.csv's last column, run.json's `wall_time_s`) are cut, everything else is kept byte for
+/// byte. The checkpoint is left out: it records wall time too, and the final policy it holds is what eval.json
+/// evaluates.
+fn result_files(root: &Path) -> Vec<(PathBuf, String)> {
+    let mut found = Vec::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        for entry in std::fs::read_dir(&dir).expect("readable folder") {
+            let path = entry.expect("entry").path();
+            let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+            if path.is_dir() {
+                stack.push(path);
+                continue;
+            }
+            let text = match name {
+                "metrics.csv" => metrics_without_wall_time(&path).join("\n"),
+                "run.json" => {
+                    let mut info: serde_json::Value =
+                        serde_json::from_str(&std::fs::read_to_string(&path).expect("run.json"))
+                            .expect("run.json is JSON");
+                    info.as_object_mut()
+                        .expect("an object")
+                        .remove("wall_time_s");
+                    info.to_string()
+                }
+                "config.toml" | "episodes.csv" | "eval.json" => {
+                    std::fs::read_to_string(&path).expect("result file")
+                }
+                _ => continue,
+            };
+            found.push((
+                path.strip_prefix(root).expect("below root").to_path_buf(),
+                text,
+            ));
+        }
+    }
+    found.sort();
+    found
+}
+
+/// Kills the grid with `PPO_CIM_FAULT=<fault>`, checks it died by a signal with a run unfinished, resumes it, and
+/// compares every result file with the uninterrupted grid's in `reference`.
+fn kill_and_resume(reference: &Path, algos: &str, sets: &[&str], fault: &str) {
+    let killed = scratch(&format!("killed-{}", fault.replace(':', "-")));
+    let status = xtask()
+        .args(fault_grid(&killed, algos, sets, "1"))
+        .env(agents::fault::ENV_VAR, fault)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())
-        .spawn()
-        .expect("xtask starts");
-    // Kill it once a checkpoint exists and some rows beyond it may have been written.
-    let deadline = Instant::now() + Duration::from_secs(120);
-    while !run_dir.join("checkpoint.bin").is_file() {
-        assert!(
-            Instant::now() < deadline,
-            "no checkpoint within two minutes"
-        );
-        std::thread::sleep(Duration::from_millis(20));
-    }
-    std::thread::sleep(Duration::from_millis(150));
-    child.kill().expect("kill");
-    let _ = child.wait();
-    // The straight run takes seconds; 150 ms after the first checkpoint it is far from done.
+        .status()
+        .expect("xtask runs");
+    // SIGKILL (9) from the hook; SIGABRT (6) only if kill(1) were missing.
+    use std::os::unix::process::ExitStatusExt;
     assert!(
-        !run_dir.join("eval.json").is_file(),
-        "the run finished before it was killed"
+        matches!(status.signal(), Some(9 | 6)),
+        "{fault}: the grid was not killed: {status:?}"
     );
-    assert!(run_dir.join("metrics.csv").is_file());
-
-    let output = run_ok(xtask().args(args(&killed)));
+    let count = |root: &Path, name: &str| {
+        result_files(root)
+            .iter()
+            .filter(|(p, _)| p.ends_with(name))
+            .count()
+    };
+    let runs = count(reference, "config.toml");
+    let finished = count(&killed, "eval.json");
+    assert!(
+        finished < runs,
+        "{fault}: every run finished before the kill"
+    );
+    // The killed run's folder keeps the dead process's lock file, which must not block the resume.
+    let started = result_files(&killed)
+        .into_iter()
+        .filter(|(p, _)| p.ends_with("config.toml"))
+        .map(|(p, _)| killed.join(p.parent().expect("run folder")))
+        .filter(|dir| !dir.join("eval.json").exists())
+        .collect::<Vec<_>>();
+    assert_eq!(started.len(), 1, "{fault}: one interrupted run");
+    assert!(started[0].join("run.lock").is_file(), "{fault}: lock file");
+    let output = run_ok(xtask().args(fault_grid(&killed, algos, sets, "4")));
     let stdout = String::from_utf8_lossy(&output.stdout);
-    assert!(stdout.contains("1 runs, 0 finished, 1 to run"), "{stdout}");
-    let straight_dir = straight.join("paper/pendulum/ppo-kl/seed-3");
-    assert_eq!(
-        metrics_without_wall_time(&run_dir.join("metrics.csv")),
-        metrics_without_wall_time(&straight_dir.join("metrics.csv")),
-        "resumed metrics differ from the uninterrupted run's"
+    let pending = runs - finished;
+    assert!(
+        stdout.contains(&format!("{finished} finished, {pending} to run"))
+            && stdout.contains(&format!("starting {pending} workers, not 4")),
+        "{fault}: {stdout}"
     );
+    let resumed = result_files(&killed);
+    let expected = result_files(reference);
     assert_eq!(
-        std::fs::read_to_string(run_dir.join("episodes.csv")).expect("episodes.csv"),
-        std::fs::read_to_string(straight_dir.join("episodes.csv")).expect("episodes.csv"),
+        resumed.iter().map(|(p, _)| p).collect::<Vec<_>>(),
+        expected.iter().map(|(p, _)| p).collect::<Vec<_>>(),
+        "{fault}: other files"
     );
-    assert_eq!(
-        std::fs::read_to_string(run_dir.join("eval.json")).expect("eval.json"),
-        std::fs::read_to_string(straight_dir.join("eval.json")).expect("eval.json"),
-    );
-    let _ = std::fs::remove_dir_all(&straight);
+    for ((path, got), (_, want)) in resumed.iter().zip(&expected) {
+        assert_eq!(
+            got,
+            want,
+            "{fault}: {} differs from the uninterrupted run's",
+            path.display()
+        );
+    }
     let _ = std::fs::remove_dir_all(&killed);
+}
+
+/// SIGKILL at deterministic points — mid-run after an update's row, inside a checkpoint write, during evaluation,
+/// and after β has underflowed to 0 — then resume: every result file equals the uninterrupted grid's. (This replaces
+/// a test that killed the grid 150 ms after its first checkpoint appeared.)
+#[test]
+fn killed_grids_resume_to_the_uninterrupted_results() {
+    let reference = scratch("fault-reference");
+    run_ok(xtask().args(fault_grid(&reference, "ppo-kl", &[], "1")));
+    for fault in ["update:5", "checkpoint:8", "eval:2"] {
+        kill_and_resume(&reference, "ppo-kl", &[], fault);
+    }
+    // β halves after every update (no update reaches a target KL of 10⁶) from the smallest subnormal: 0 from the
+    // second update on. The kill is in Hopper's fifth update, after a checkpoint holding β = 0.
+    let limit = ["kl.beta_init=5e-324", "kl.d_targ=1e6"];
+    let limit_reference = scratch("fault-limit-reference");
+    run_ok(xtask().args(fault_grid(&limit_reference, "ppo-kl", &limit, "1")));
+    let metrics =
+        metrics_without_wall_time(&limit_reference.join("paper/hopper/ppo-kl/seed-3/metrics.csv"));
+    assert!(
+        metrics[2..]
+            .iter()
+            .all(|row| row.split(',').nth(11) == Some("0")),
+        "β did not reach 0: {metrics:?}"
+    );
+    kill_and_resume(&limit_reference, "ppo-kl", &limit, "update:17");
+    let _ = std::fs::remove_dir_all(&reference);
+    let _ = std::fs::remove_dir_all(&limit_reference);
+}
+
+/// The long version (minutes): every kill point of every algorithm's grid. Run it with
+/// `cargo test --release -p xtask --test reproduce -- --ignored every_kill_point`.
+#[test]
+#[ignore = "minutes; see docs/REPRODUCTION.md"]
+fn every_kill_point_of_every_algorithm_resumes_exactly() {
+    let algos = "ppo-kl,ppo-clip,ppo-cim,ppo-cim-1,ppo-cim-2";
+    let reference = scratch("fault-long-reference");
+    run_ok(xtask().args(fault_grid(&reference, algos, &[], "1")));
+    // Ten runs of 12 updates, 6 checkpoints and 3 evaluation episodes each, in grid order.
+    let mut faults: Vec<String> = (1..=120).map(|n| format!("update:{n}")).collect();
+    faults.extend((1..=60).map(|n| format!("checkpoint:{n}")));
+    faults.extend((1..=30).map(|n| format!("eval:{n}")));
+    for fault in &faults {
+        kill_and_resume(&reference, algos, &[], fault);
+    }
+    let _ = std::fs::remove_dir_all(&reference);
 }
 
 #[test]

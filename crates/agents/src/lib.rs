@@ -12,6 +12,7 @@
 //!   contract (`config.toml`, `run.json`, `metrics.csv`, `episodes.csv`, `eval.json`, `checkpoint.bin`).
 //! - [`record`]: the CSV and JSON writers.
 //! - [`lock`]: one owner per run folder (an OS lock held while training or evaluating).
+//! - [`fault`]: test-only kill points (`PPO_CIM_FAULT=<point>:<n>`) for the interruption tests.
 //!
 //! ```no_run
 //! use agents::{config::Algo, run};
@@ -28,6 +29,7 @@
 pub mod advantage;
 pub mod config;
 mod error;
+pub mod fault;
 pub mod lock;
 pub mod normalizer;
 pub mod objective;

@@ -479,7 +479,16 @@ impl Runner {
         self.metrics.sync()?;
         self.episodes_csv.sync()?;
         let path = self.out_dir.join(files::CHECKPOINT);
-        nn::checkpoint::save_atomic(&path, CHECKPOINT_KIND, &self.state(finished)).map_err(|e| {
+        let state = self.state(finished);
+        if crate::fault::is_next(crate::fault::Point::Checkpoint) {
+            // What a kill inside nn's atomic write leaves: a partial temporary file beside the intact old checkpoint.
+            if let Ok(bytes) = nn::checkpoint::encode_to_vec(CHECKPOINT_KIND, &state) {
+                let partial = self.out_dir.join(".checkpoint.bin.tmp.fault");
+                let _ = std::fs::write(partial, &bytes[..bytes.len() / 2]);
+            }
+        }
+        crate::fault::reached(crate::fault::Point::Checkpoint);
+        nn::checkpoint::save_atomic(&path, CHECKPOINT_KIND, &state).map_err(|e| {
             AgentError::Checkpoint {
                 path: path.clone(),
                 reason: e.to_string(),
@@ -749,6 +758,7 @@ pub fn train_with_env(
             })?;
         let row = runner.row(&stats, &finished_returns).to_csv();
         runner.metrics.push(&row)?;
+        crate::fault::reached(crate::fault::Point::Update);
         runner.last_row = Some(row);
         runner.updates += 1;
         let every = config.run.checkpoint_every;
@@ -910,6 +920,7 @@ fn evaluate_in(
             }
         }
         returns.push(ret);
+        crate::fault::reached(crate::fault::Point::Eval);
     }
     let mut result = EvalResult::from_returns(returns, deterministic);
     result.saturated = Some(saturated as f64 / components.max(1) as f64);
