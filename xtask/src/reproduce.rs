@@ -2,9 +2,11 @@
 //!
 //! It trains every run of a grid (tasks × algorithms × seeds under one profile), evaluates the two baselines, and
 //! then builds the report (`cargo xtask report`) from whatever the results folder holds. Runs are independent, so
-//! they go to a pool of `--jobs` threads; a run whose `eval.json` exists is finished and skipped, an interrupted run
-//! resumes from its checkpoint, and nothing finished is ever rewritten. `--shard i/n` runs one disjoint slice of the
-//! grid so that a cluster can share it out (see `cargo xtask slurm`).
+//! they go to a pool of `--jobs` threads; a run whose `eval.json` exists is finished and skipped (after checking
+//! that it recorded the configuration asked for: it is never reused under another), an interrupted run resumes from
+//! its checkpoint, and nothing finished is ever rewritten. `--variant NAME` trains a changed grid beside the
+//! profile's, under `<profile>@<NAME>`. `--shard i/n` runs one disjoint slice of the grid so that a cluster can share
+//! it out (see `cargo xtask slurm`).
 //!
 //! **Records.** A run whose `record.json` exists under the results root or under a `--records DIR` tree
 //! (repeatable; laid out `DIR/<profile>/<task>/<algo>/seed-<n>/record.json`, e.g. the committed `docs/results`)
