@@ -290,8 +290,13 @@ fn kill_and_resume(reference: &Path, algos: &str, sets: &[&str], fault: &str) {
     let stdout = String::from_utf8_lossy(&output.stdout);
     let pending = runs - finished;
     assert!(
-        stdout.contains(&format!("{finished} finished, {pending} to run"))
-            && stdout.contains(&format!("starting {pending} workers, not 4")),
+        stdout.contains(&format!("{finished} finished, {pending} to run")),
+        "{fault}: {stdout}"
+    );
+    // --jobs 4 over fewer pending runs starts only one worker per run, and says so.
+    assert_eq!(
+        stdout.contains(&format!("starting {pending} workers, not 4")),
+        pending < 4,
         "{fault}: {stdout}"
     );
     let resumed = result_files(&killed);
