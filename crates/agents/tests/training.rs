@@ -293,7 +293,7 @@ fn resume_equals_uninterrupted_on(
     metrics
 }
 
-/// Short-run overrides giving six updates per profile, a checkpoint every two; the crash comes after update 3, one
+/// Short-run overrides giving five or six updates per profile, a checkpoint every two; the crash comes after update 3, one
 /// row past the checkpoint. Under `modern` (256-step rollouts) the checkpoint after update 2, at step 512, falls
 /// inside an episode on Pendulum (200-step episodes), so resume replays the episode's first 112 steps.
 fn short_run(profile: &str) -> Vec<(&'static str, &'static str)> {
@@ -301,8 +301,11 @@ fn short_run(profile: &str) -> Vec<(&'static str, &'static str)> {
     match profile {
         // One update per episode.
         "paper" | "quick" => sets.push(("run.budget", "6")),
-        // An update once ≥ 256 transitions of 100-step episodes are stored: every third episode.
-        "released" => sets.push(("run.budget", "18")),
+        // An update at the first episode end once ≥ 256 transitions are stored: episode lengths vary (Hopper's
+        // from ≈ 20 to 100 steps), so the budget counts steps, giving five updates whatever they are.
+        "released" | "paper-filled" => {
+            sets.extend([("run.budget_unit", "env-steps"), ("run.budget", "1280")])
+        }
         "modern" => sets.extend([
             ("run.budget", "1536"),
             ("update.batch_size", "256"),
@@ -319,7 +322,7 @@ fn short_run(profile: &str) -> Vec<(&'static str, &'static str)> {
 #[test]
 fn every_objective_and_profile_resumes_to_the_uninterrupted_files() {
     for task in ["pendulum", "hopper"] {
-        for profile in ["paper", "released", "modern"] {
+        for profile in ["paper", "paper-filled", "released", "modern"] {
             for &algo in Algo::ALL {
                 resume_equals_uninterrupted_on(task, profile, algo, &short_run(profile), 3);
             }
