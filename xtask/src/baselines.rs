@@ -109,23 +109,31 @@ pub fn evaluate(
     Ok(BaselineEval { returns, env_steps })
 }
 
+/// The profile a baseline is recorded under: its name and, for `reproduce --variant`, the variant.
+#[derive(Debug, Clone, Copy)]
+pub struct ProfileName<'a> {
+    /// The profile, e.g. `paper`.
+    pub name: &'a str,
+    /// The variant, if any.
+    pub variant: Option<&'a str>,
+}
+
 /// Evaluates `baseline` and writes `run.json` and then `eval.json` (atomically) into `dir`, in the run-folder
 /// layout that `cargo xtask report` reads.
 pub fn write_run(
     dir: &Path,
-    profile: &str,
+    profile: ProfileName<'_>,
     task: Task,
     baseline: Baseline,
     episodes: usize,
     episode_cap: usize,
     seed: u64,
-    variant: Option<&str>,
 ) -> anyhow::Result<BaselineEval> {
     let started = std::time::Instant::now();
     let eval = evaluate(task, baseline, episodes, episode_cap, seed)?;
     let spec = task.spec();
     let run = RunInfo {
-        profile: profile.to_owned(),
+        profile: profile.name.to_owned(),
         task: spec.name.to_owned(),
         algo: baseline.name().to_owned(),
         seed,
@@ -139,7 +147,7 @@ pub fn write_run(
         updates: 0,
         finished: true,
         machine: agents::record::machine_description(),
-        variant: variant.map(str::to_owned),
+        variant: profile.variant.map(str::to_owned),
     };
     let eval_json = EvalResult::from_returns(eval.returns.clone(), baseline == Baseline::Zero);
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;

@@ -433,13 +433,15 @@ fn execute(plan: &Plan, run: &RunSpec, progress: &RunMonitor<'_>) -> anyhow::Res
         let episodes = reference.eval.episodes as usize;
         baselines::write_run(
             &dir,
-            &plan.profile,
+            baselines::ProfileName {
+                name: &plan.profile,
+                variant: plan.variant.as_deref(),
+            },
             task,
             baseline,
             episodes,
             reference.run.episode_cap as usize,
             run.seed,
-            plan.variant.as_deref(),
         )?;
         return Ok(());
     }

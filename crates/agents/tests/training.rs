@@ -293,8 +293,8 @@ fn resume_equals_uninterrupted_on(
     metrics
 }
 
-/// Short-run overrides giving five or six updates per profile, a checkpoint every two; the crash comes after update 3, one
-/// row past the checkpoint. Under `modern` (256-step rollouts) the checkpoint after update 2, at step 512, falls
+/// Short-run overrides giving five or six updates per profile, a checkpoint every two; the crash comes after
+/// update 3, one row past the checkpoint. Under `modern` (256-step rollouts) the checkpoint after update 2, at step 512, falls
 /// inside an episode on Pendulum (200-step episodes), so resume replays the episode's first 112 steps.
 fn short_run(profile: &str) -> Vec<(&'static str, &'static str)> {
     let mut sets = vec![("run.checkpoint_every", "2"), ("eval.episodes", "2")];
