@@ -394,7 +394,7 @@ fn bad_arguments_name_the_value() {
 
 /// A finished run is never reused under another configuration: the same grid with another `--set` is an error naming
 /// the first differing key and both values (before, it printed "1 finished, 0 to run" and reported the old run), and
-/// `--variant NAME` trains the changed grid into `<profile>+<NAME>/` instead, recorded in the run.
+/// `--variant NAME` trains the changed grid into `<profile>@<NAME>/` instead, recorded in the run.
 #[test]
 fn finished_runs_are_not_reused_under_another_config() {
     let results = scratch("variant");
@@ -433,6 +433,26 @@ fn finished_runs_are_not_reused_under_another_config() {
         "a changed config reused a finished run"
     );
     let stderr = String::from_utf8_lossy(&output.stderr);
+    // The run's record.json (written after eval.json) is checked first; a folder without one is checked through
+    // its config.toml (agents::run::check_recorded_config). Either way the key and both values are named.
+    assert!(
+        (stderr.contains("`advantage.normalize`: stored false, requested true")
+            || stderr.contains("`advantage.normalize` = false, this grid asks for true"))
+            && stderr.contains("paper/pendulum/ppo-clip/seed-0"),
+        "{stderr}"
+    );
+    // Without its record the raw folder's config.toml still refuses the reuse.
+    std::fs::remove_file(results.join("paper/pendulum/ppo-clip/seed-0/record.json"))
+        .expect("record.json");
+    let output = xtask()
+        .args(grid(&["--no-report", "--set", "advantage.normalize=true"]))
+        .output()
+        .expect("xtask runs");
+    assert!(
+        !output.status.success(),
+        "a changed config reused a finished run"
+    );
+    let stderr = String::from_utf8_lossy(&output.stderr);
     assert!(
         stderr.contains("`advantage.normalize`: stored false, requested true")
             && stderr.contains("paper/pendulum/ppo-clip/seed-0"),
@@ -451,7 +471,7 @@ fn finished_runs_are_not_reused_under_another_config() {
     ])));
     let stdout = String::from_utf8_lossy(&output.stdout);
     assert!(stdout.contains("1 runs, 0 finished, 1 to run"), "{stdout}");
-    let variant = results.join("paper+adv-norm");
+    let variant = results.join("paper@adv-norm");
     let run = variant.join("pendulum/ppo-clip/seed-0");
     let config = std::fs::read_to_string(run.join("config.toml")).expect("config.toml");
     assert!(
@@ -461,7 +481,7 @@ fn finished_runs_are_not_reused_under_another_config() {
     let info = std::fs::read_to_string(run.join("run.json")).expect("run.json");
     assert!(info.contains("\"variant\": \"adv-norm\""), "{info}");
     let table = std::fs::read_to_string(variant.join("report/table3.md")).expect("variant report");
-    assert!(table.contains("paper+adv-norm"), "{table}");
+    assert!(table.contains("paper@adv-norm"), "{table}");
     // The base run is untouched, and a bad variant name is refused.
     assert_eq!(
         std::fs::read_to_string(&base_eval).expect("eval.json"),

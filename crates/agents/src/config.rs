@@ -426,7 +426,7 @@ pub struct Config {
     /// Evaluation.
     pub eval: EvalConfig,
     /// The variant of the profile this run belongs to (`cargo xtask reproduce --variant NAME`, results under
-    /// `<profile>+<NAME>/`); absent for the profile itself, and then not written, so that adding the field changed
+    /// `<profile>@<NAME>/`); absent for the profile itself, and then not written, so that adding the field changed
     /// no recorded configuration.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variant: Option<String>,

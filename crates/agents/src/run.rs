@@ -947,6 +947,7 @@ pub fn evaluate_run(run_dir: &Path, episodes: u32, deterministic: bool) -> Resul
 /// `episodes` overrides the count (`None`: the run's `eval.episodes`).
 pub fn evaluate_run_both(run_dir: &Path, episodes: Option<u32>) -> Result<EvalResult> {
     let (config, _) = read_config_file(&run_dir.join(files::CONFIG))?;
+    let _lock = RunLock::acquire(run_dir)?;
     let state = load_state(&run_dir.join(files::CHECKPOINT))?;
     if episodes == Some(0) {
         return Err(AgentError::out_of_range("--episodes", 0, "an integer ≥ 1"));

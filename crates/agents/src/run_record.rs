@@ -289,7 +289,7 @@ pub fn bin_metrics(path: &Path, text: &str) -> Result<(Series, UpdateCounts)> {
 
 impl RunRecord {
     /// The record of a run folder (`run.json` required; `config.toml`, `eval.json` and the two CSVs when present),
-    /// labelled `variant`, with this process's [`code_version`].
+    /// labelled `variant` (default: `run.json`'s), with this process's [`code_version`].
     pub fn from_run_dir(dir: &Path, variant: Option<String>) -> Result<Self> {
         let info: RunInfo = read_json(&dir.join(files::RUN))?;
         let eval_path = dir.join(files::EVAL);
@@ -314,7 +314,9 @@ impl RunRecord {
         Ok(Self {
             format: RECORD_FORMAT.to_owned(),
             version: RECORD_VERSION,
-            variant,
+            // A run trained as a `reproduce --variant` records its variant in run.json; that is its label unless the
+            // caller gives another.
+            variant: variant.or_else(|| info.variant.clone()),
             code_version: code_version(),
             info,
             config_toml,

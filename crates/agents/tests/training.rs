@@ -692,10 +692,11 @@ fn a_folder_being_trained_has_one_owner() {
         if p.updates == 2 {
             refusals.push(run::train(&cfg, &dir, |_| {}).unwrap_err());
             refusals.push(run::evaluate_run(&dir, 1, true).unwrap_err());
+            refusals.push(run::evaluate_run_both(&dir, Some(1)).unwrap_err());
         }
     })
     .unwrap();
-    assert_eq!(refusals.len(), 2);
+    assert_eq!(refusals.len(), 3);
     let pid = format!("pid {}", std::process::id());
     for e in &refusals {
         assert!(
@@ -707,6 +708,7 @@ fn a_folder_being_trained_has_one_owner() {
     assert_eq!(read(&dir.join(files::METRICS)).lines().count(), 1 + 4);
     assert!(run::train(&cfg, &dir, |_| {}).unwrap().already_finished);
     run::evaluate_run(&dir, 1, true).unwrap();
+    run::evaluate_run_both(&dir, Some(1)).unwrap();
     std::fs::remove_dir_all(dir).unwrap();
 }
 

@@ -173,7 +173,7 @@ pub struct RunInfo {
     pub finished: Option<bool>,
     /// Machine description.
     pub machine: Option<String>,
-    /// The profile variant (`reproduce --variant NAME`): the run belongs to profile `<profile>+<NAME>`.
+    /// The profile variant (`reproduce --variant NAME`): the run belongs to profile `<profile>@<NAME>`, as records label it.
     #[serde(default)]
     pub variant: Option<String>,
 }
@@ -589,7 +589,7 @@ fn load_raw(dir: &Path) -> Result<Run, LoadError> {
     let key = match &info {
         Some(i) => RunKey {
             profile: match &i.variant {
-                Some(variant) => format!("{}+{variant}", i.profile),
+                Some(variant) => format!("{}@{variant}", i.profile),
                 None => i.profile.clone(),
             },
             task: i.task.clone(),
