@@ -21,15 +21,18 @@ use crate::report::figures::{self, BandPlot, BandSeries};
 use crate::report::load::{self, Run};
 use crate::report::{curves, health, published};
 
-/// One reading of the paper: `paper` plus some `--set` overrides.
+/// One reading of the paper: a profile, optionally as a named `reproduce --variant` with `--set` overrides.
 #[derive(Debug, Clone, Copy)]
 pub struct Variant {
-    /// Folder name under the ablation root, and the name the summary uses.
-    pub name: &'static str,
+    /// The label its runs are reported under: the folder under a results root, `<profile>` or
+    /// `<profile>@<variant>` (as records label a variant).
+    pub label: &'static str,
     /// What it changes, for the summary.
     pub what: &'static str,
     /// The profile it starts from.
     pub profile: &'static str,
+    /// The `reproduce --variant` name, when it is not a profile as it stands.
+    pub variant: Option<&'static str>,
     /// `key=value` overrides on top of the profile.
     pub sets: &'static [&'static str],
 }
@@ -40,48 +43,56 @@ const ADVNORM: &str = "advantage.normalize=true";
 const REWARD_SCALE: &str = "normalize.reward_scale=true";
 
 /// The variants, in the order they are run: the answer that matters most (does the filled reading learn, and does
-/// the printed one not?) first.
+/// the printed one not?) first. `paper` and `paper-filled` are the profiles themselves, so their runs are also
+/// runs of those profiles' grids.
 pub const VARIANTS: &[Variant] = &[
     Variant {
-        name: "paper-filled",
-        what: "all three points (the `paper-filled` profile)",
+        label: "paper-filled",
+        what: "all three points: the `paper-filled` profile",
         profile: "paper-filled",
+        variant: None,
         sets: &[],
     },
     Variant {
-        name: "paper",
+        label: "paper",
         what: "the paper as printed",
         profile: "paper",
+        variant: None,
         sets: &[],
     },
     Variant {
-        name: "sigma",
+        label: "paper@sigma",
         what: "σ = softplus(tanh(·)) only",
         profile: "paper",
+        variant: Some("sigma"),
         sets: &[SIGMA],
     },
     Variant {
-        name: "batch",
+        label: "paper@batch",
         what: "update at an episode end once ≥ 256 transitions are stored, only",
         profile: "paper",
+        variant: Some("batch"),
         sets: &[BATCH],
     },
     Variant {
-        name: "advnorm",
+        label: "paper@advnorm",
         what: "per-batch advantage normalisation only",
         profile: "paper",
+        variant: Some("advnorm"),
         sets: &[ADVNORM],
     },
     Variant {
-        name: "paper-filled+rs",
+        label: "paper-filled@rs",
         what: "all three points plus reward scaling",
-        profile: "paper",
-        sets: &[SIGMA, BATCH, ADVNORM, REWARD_SCALE],
+        profile: "paper-filled",
+        variant: Some("rs"),
+        sets: &[REWARD_SCALE],
     },
     Variant {
-        name: "rs",
+        label: "paper@rs",
         what: "reward scaling only",
         profile: "paper",
+        variant: Some("rs"),
         sets: &[REWARD_SCALE],
     },
 ];
@@ -89,9 +100,13 @@ pub const VARIANTS: &[Variant] = &[
 /// Arguments of `cargo xtask ablation`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct Args {
-    /// Root folder: each variant is a results root `<results>/<variant>/`.
-    #[arg(long, default_value = "results/ablation")]
+    /// Results root (as `reproduce`'s): a variant's runs go to `<results>/<label>/`, so the `paper` and
+    /// `paper-filled` variants are runs of those grids.
+    #[arg(long, default_value = "results")]
     pub results: PathBuf,
+    /// Folders of committed records whose runs count as finished (as `reproduce --records`; repeatable).
+    #[arg(long = "records", value_name = "DIR")]
+    pub records: Vec<PathBuf>,
     /// Comma-separated variants to run (default: all, in the order of the summary).
     #[arg(long)]
     pub variants: Option<String>,
@@ -116,11 +131,12 @@ pub struct Args {
     /// Train nothing: only summarise what `--summary-from` holds.
     #[arg(long)]
     pub summary_only: bool,
-    /// Folders to read the runs of the summary from (run folders or records; repeatable; default: `--results`).
+    /// Folders to read the runs of the summary from (run folders or records; repeatable; default: `--results` and
+    /// every `--records`).
     #[arg(long = "summary-from", value_name = "DIR")]
     pub summary_from: Vec<PathBuf>,
     /// Where the summary (`ablation.md`, `ablation.csv`, one learning-curve figure per task and algorithm) goes
-    /// (default: `<results>/report`).
+    /// (default: `<results>/ablation`).
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Moving-mean window of the learning curves, in episodes.
@@ -142,14 +158,14 @@ pub fn select(list: Option<&str>) -> anyhow::Result<Vec<Variant>> {
         bail!("--variants `{list}` names no variant");
     }
     for name in &names {
-        if !VARIANTS.iter().any(|v| v.name == *name) {
-            let valid: Vec<&str> = VARIANTS.iter().map(|v| v.name).collect();
+        if !VARIANTS.iter().any(|v| v.label == *name) {
+            let valid: Vec<&str> = VARIANTS.iter().map(|v| v.label).collect();
             bail!("--variants: `{name}` is not one of: {}", valid.join(", "));
         }
     }
     Ok(VARIANTS
         .iter()
-        .filter(|v| names.contains(&v.name))
+        .filter(|v| names.contains(&v.label))
         .copied()
         .collect())
 }
@@ -162,7 +178,6 @@ pub fn reproduce_args(args: &Args, variant: &Variant) -> anyhow::Result<crate::r
         #[command(flatten)]
         args: crate::reproduce::Args,
     }
-    let root = args.results.join(variant.name);
     let mut argv: Vec<String> = vec![
         "reproduce".into(),
         "--profile".into(),
@@ -174,12 +189,20 @@ pub fn reproduce_args(args: &Args, variant: &Variant) -> anyhow::Result<crate::r
         "--seeds".into(),
         args.seeds.clone(),
         "--results".into(),
-        root.display().to_string(),
+        args.results.display().to_string(),
         "--no-report".into(),
     ];
+    if let Some(name) = variant.variant {
+        argv.push("--variant".into());
+        argv.push(name.into());
+    }
+    for records in &args.records {
+        argv.push("--records".into());
+        argv.push(records.display().to_string());
+    }
     // The baselines depend only on the task, the episode cap and the test episodes, which no variant changes:
     // evaluate them once, with the printed protocol.
-    if variant.name != "paper" {
+    if variant.label != "paper" {
         argv.push("--no-baselines".into());
     }
     for set in variant.sets {
@@ -201,7 +224,7 @@ pub fn reproduce_args(args: &Args, variant: &Variant) -> anyhow::Result<crate::r
     let wrapper = Wrapper::try_parse_from(&argv).with_context(|| {
         format!(
             "building the reproduce arguments of variant `{}`",
-            variant.name
+            variant.label
         )
     })?;
     Ok(wrapper.args)
@@ -235,16 +258,11 @@ fn train(args: &Args, variants: &[Variant]) -> anyhow::Result<()> {
         .map(|v| reproduce_args(args, v).map(|a| (*v, a)))
         .collect::<anyhow::Result<_>>()?;
     for (variant, reproduce_args) in &planned {
-        println!("ablation: variant `{}`: {}", variant.name, variant.what);
+        println!("ablation: variant `{}`: {}", variant.label, variant.what);
         crate::reproduce::run(reproduce_args)
-            .with_context(|| format!("ablation variant `{}`", variant.name))?;
+            .with_context(|| format!("ablation variant `{}`", variant.label))?;
     }
     Ok(())
-}
-
-/// The label under which a variant's runs are reported (the folder under a results root).
-fn label(variant: &Variant) -> &'static str {
-    variant.name
 }
 
 /// One row of the summary: a variant's seeds of one task and algorithm.
@@ -310,9 +328,7 @@ pub fn rows(runs: &[&Run], variants: &[Variant], tasks: &[String], algos: &[Stri
                 let seeds: Vec<&&Run> = runs
                     .iter()
                     .filter(|r| {
-                        r.key.profile == label(variant)
-                            && &r.key.task == task
-                            && &r.key.algo == algo
+                        r.key.profile == variant.label && &r.key.task == task && &r.key.algo == algo
                     })
                     .filter(|r| r.is_finished())
                     .collect();
@@ -335,7 +351,7 @@ pub fn rows(runs: &[&Run], variants: &[Variant], tasks: &[String], algos: &[Stri
                     }
                 }
                 out.push(Row {
-                    variant: variant.name.to_owned(),
+                    variant: variant.label.to_owned(),
                     task: task.clone(),
                     algo: algo.clone(),
                     seeds: seeds.len(),
@@ -406,7 +422,7 @@ pub fn markdown(rows: &[Row]) -> String {
                 published::algo_label(&row.algo)
             );
         }
-        let variant = VARIANTS.iter().find(|v| v.name == row.variant);
+        let variant = VARIANTS.iter().find(|v| v.label == row.variant);
         let what = variant.map_or("", |v| v.what);
         let _ = writeln!(
             md,
@@ -470,10 +486,10 @@ fn variant_colour(name: &str) -> RGBColor {
         RGBColor(230, 159, 0),   // sigma: orange
         RGBColor(0, 158, 115),   // batch: green
         RGBColor(204, 121, 167), // advnorm: pink
-        RGBColor(86, 180, 233),  // paper-filled+rs: light blue
+        RGBColor(86, 180, 233),  // paper-filled@rs: light blue
         RGBColor(213, 94, 0),    // rs: vermilion
     ];
-    let i = VARIANTS.iter().position(|v| v.name == name).unwrap_or(0);
+    let i = VARIANTS.iter().position(|v| v.label == name).unwrap_or(0);
     PALETTE[i % PALETTE.len()]
 }
 
@@ -505,9 +521,7 @@ fn summarise(
                 let seeds: Vec<&&Run> = runs
                     .iter()
                     .filter(|r| {
-                        r.key.profile == label(variant)
-                            && &r.key.task == task
-                            && &r.key.algo == algo
+                        r.key.profile == variant.label && &r.key.task == task && &r.key.algo == algo
                     })
                     .filter(|r| curves::has_episodes(r))
                     .collect();
@@ -515,8 +529,8 @@ fn summarise(
                     continue;
                 }
                 series.push(BandSeries {
-                    name: format!("{} (n = {})", variant.name, seeds.len()),
-                    colour: variant_colour(variant.name),
+                    name: format!("{} (n = {})", variant.label, seeds.len()),
+                    colour: variant_colour(variant.label),
                     points: curves::learning_band(&seeds, args.smooth_episodes),
                 });
             }
@@ -548,6 +562,7 @@ mod tests {
     fn args() -> Args {
         Args {
             results: PathBuf::from("/tmp/ablation-root"),
+            records: vec![PathBuf::from("docs/results")],
             variants: None,
             tasks: "hopper,walker2d".into(),
             algos: "ppo-clip,ppo-cim-2".into(),
@@ -567,19 +582,18 @@ mod tests {
         for variant in VARIANTS {
             let built = reproduce_args(&args(), variant).unwrap();
             assert_eq!(built.profile, variant.profile);
-            assert_eq!(
-                built.results,
-                PathBuf::from("/tmp/ablation-root").join(variant.name)
-            );
-            assert_eq!(
-                built.overrides,
-                variant
-                    .sets
-                    .iter()
-                    .map(|s| s.to_string())
-                    .collect::<Vec<_>>()
-            );
-            assert_eq!(built.no_baselines, variant.name != "paper");
+            assert_eq!(built.results, PathBuf::from("/tmp/ablation-root"));
+            assert_eq!(built.records, [PathBuf::from("docs/results")]);
+            assert_eq!(built.variant.as_deref(), variant.variant);
+            // The label is where reproduce puts the runs: the profile, or `<profile>@<variant>`.
+            let expected_label = match variant.variant {
+                Some(v) => format!("{}@{v}", variant.profile),
+                None => variant.profile.to_owned(),
+            };
+            assert_eq!(variant.label, expected_label);
+            let sets: Vec<String> = variant.sets.iter().map(|s| s.to_string()).collect();
+            assert_eq!(built.overrides, sets);
+            assert_eq!(built.no_baselines, variant.label != "paper");
             assert!(built.no_report);
         }
     }
@@ -618,13 +632,11 @@ mod tests {
             error.contains("`sigmaa`") && error.contains("paper-filled"),
             "{error}"
         );
-        assert_eq!(
-            select(Some("rs,paper"))
-                .unwrap()
-                .iter()
-                .map(|v| v.name)
-                .collect::<Vec<_>>(),
-            ["paper", "rs"]
-        );
+        let picked: Vec<&str> = select(Some("paper@rs,paper"))
+            .unwrap()
+            .iter()
+            .map(|v| v.label)
+            .collect();
+        assert_eq!(picked, ["paper", "paper@rs"]);
     }
 }
