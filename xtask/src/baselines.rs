@@ -8,6 +8,7 @@
 
 use std::path::Path;
 
+use agents::episode_terms::EpisodeAccumulator;
 use agents::record::{EvalResult, RunInfo, write_json};
 use anyhow::Context;
 use envs::{Env, Task};
@@ -49,6 +50,8 @@ pub struct BaselineEval {
     pub returns: Vec<f64>,
     /// Environment steps taken over all episodes.
     pub env_steps: u64,
+    /// Every episode broken down (reward terms, length, ending), for `cargo xtask eval --baseline ... --terms`.
+    pub terms: Vec<agents::episode_terms::EpisodeTerms>,
 }
 
 // The written eval.json takes its statistics from `agents::record::EvalResult::from_returns`; the tests read the
@@ -82,9 +85,17 @@ pub fn evaluate(
     let mut action = vec![0.0; low.len()];
     let mut returns = Vec::with_capacity(episodes);
     let mut env_steps = 0;
+    let mut terms = Vec::with_capacity(episodes);
+    let tolerance: Vec<f64> = low
+        .iter()
+        .zip(&high)
+        .map(|(l, h)| agents::record::SATURATION_TOLERANCE * (h - l))
+        .collect();
     for episode in 0..episodes {
         env.reset(Some(seed.wrapping_add(episode as u64)));
         let mut episode_return = 0.0;
+        let mut detail =
+            EpisodeAccumulator::new(baseline == Baseline::Zero, u32::try_from(episode)?);
         loop {
             for (k, a) in action.iter_mut().enumerate() {
                 *a = match baseline {
@@ -100,13 +111,25 @@ pub fn evaluate(
             })?;
             env_steps += 1;
             episode_return += step.reward;
+            let at_bound = action
+                .iter()
+                .zip(low.iter().zip(&high).zip(&tolerance))
+                .filter(|(a, ((l, h), t))| **a <= *l + *t || **a >= *h - *t)
+                .count();
+            detail.add_saturation(at_bound as u64, action.len() as u64);
+            detail.add_step(&step);
             if step.terminated || step.truncated {
                 break;
             }
         }
         returns.push(episode_return);
+        terms.push(detail.finish());
     }
-    Ok(BaselineEval { returns, env_steps })
+    Ok(BaselineEval {
+        returns,
+        env_steps,
+        terms,
+    })
 }
 
 /// Evaluates `baseline` and writes `run.json` and then `eval.json` (atomically) into `dir`, in the run-folder

@@ -26,6 +26,7 @@
 
 pub mod advantage;
 pub mod config;
+pub mod episode_terms;
 mod error;
 pub mod normalizer;
 pub mod objective;

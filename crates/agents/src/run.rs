@@ -29,6 +29,7 @@ use serde::{Deserialize, Serialize};
 use envs::{Env, EnvRng, Task};
 
 use crate::config::{BudgetUnit, Config, Trigger};
+use crate::episode_terms::{EpisodeAccumulator, EpisodeTerms};
 use crate::error::{AgentError, Result};
 use crate::normalizer::{ObsNormalizer, RewardScaler};
 use crate::objective::Coefficient;
@@ -749,6 +750,7 @@ pub fn train_with_env(
         runner.agent.policy(),
         &runner.obs_norm,
         config.eval.episodes,
+        None,
     )?;
     write_json(&out_dir.join(files::EVAL), &eval)?;
     // After eval.json: a crash in between leaves a finished run without a record, which `cargo xtask record`
@@ -780,6 +782,7 @@ pub fn evaluate(
         obs_norm,
         episodes,
         deterministic,
+        None,
     )
 }
 
@@ -799,6 +802,7 @@ pub fn evaluate_both(
         policy,
         obs_norm,
         episodes,
+        None,
     )
 }
 
@@ -808,10 +812,27 @@ fn evaluate_both_in(
     policy: &Policy,
     obs_norm: &ObsNormalizer,
     episodes: u32,
+    mut terms: Option<&mut Vec<EpisodeTerms>>,
 ) -> Result<EvalResult> {
     let primary = config.eval.deterministic;
-    let mut eval = evaluate_in(config, make_env()?, policy, obs_norm, episodes, primary)?;
-    let other = evaluate_in(config, make_env()?, policy, obs_norm, episodes, !primary)?;
+    let mut eval = evaluate_in(
+        config,
+        make_env()?,
+        policy,
+        obs_norm,
+        episodes,
+        primary,
+        terms.as_deref_mut(),
+    )?;
+    let other = evaluate_in(
+        config,
+        make_env()?,
+        policy,
+        obs_norm,
+        episodes,
+        !primary,
+        terms,
+    )?;
     eval.other_mode = Some(Box::new(other));
     Ok(eval)
 }
@@ -823,6 +844,7 @@ fn evaluate_in(
     obs_norm: &ObsNormalizer,
     episodes: u32,
     deterministic: bool,
+    mut terms: Option<&mut Vec<EpisodeTerms>>,
 ) -> Result<EvalResult> {
     env.set_rng(EnvRng::from_seed(stream_seed(
         config.seed,
@@ -849,18 +871,29 @@ fn evaluate_in(
         obs_raw.clear();
         obs_raw.extend_from_slice(env.reset(None));
         let mut ret = 0.0;
+        let mut detail = terms
+            .is_some()
+            .then(|| EpisodeAccumulator::new(deterministic, episode));
         loop {
             obs_norm.apply(&obs_raw, &mut obs);
             policy.act(&obs, &mut scratch, &mut mean, &mut log_std)?;
+            if let Some(d) = detail.as_mut() {
+                d.add_log_std(&log_std);
+            }
             if deterministic {
                 action.copy_from_slice(&mean);
             } else {
                 sample_action(&mut rng, &mean, &log_std, &mut action);
             }
+            let mut saturated_now = 0;
             for (((a, l), h), t) in action.iter().zip(&low).zip(&high).zip(&tolerance) {
-                saturated += u64::from(*a <= l + t || *a >= h - t);
+                saturated_now += u64::from(*a <= l + t || *a >= h - t);
             }
+            saturated += saturated_now;
             components += n as u64;
+            if let Some(d) = detail.as_mut() {
+                d.add_saturation(saturated_now, n as u64);
+            }
             if config.policy.clip_actions {
                 clip_to_box(&mut action, &low, &high);
             }
@@ -876,6 +909,9 @@ fn evaluate_in(
                 });
             }
             ret += step.reward;
+            if let Some(d) = detail.as_mut() {
+                d.add_step(&step);
+            }
             obs_raw.clear();
             obs_raw.extend_from_slice(step.obs);
             if step.terminated || step.truncated {
@@ -883,6 +919,9 @@ fn evaluate_in(
             }
         }
         returns.push(ret);
+        if let (Some(sink), Some(d)) = (terms.as_deref_mut(), detail) {
+            sink.push(d.finish());
+        }
     }
     let mut result = EvalResult::from_returns(returns, deterministic);
     result.saturated = Some(saturated as f64 / components.max(1) as f64);
@@ -915,6 +954,32 @@ pub fn evaluate_run_both(run_dir: &Path, episodes: Option<u32>) -> Result<EvalRe
     policy.after_load();
     let episodes = episodes.unwrap_or(config.eval.episodes);
     evaluate_both(&config, &policy, &state.obs_norm, episodes)
+}
+
+/// [`evaluate_run_both`], also returning every test episode of both modes broken down (Table-3 mode first): the
+/// returns are those of [`evaluate_run_both`], bit for bit.
+pub fn evaluate_run_terms(
+    run_dir: &Path,
+    episodes: Option<u32>,
+) -> Result<(EvalResult, Vec<EpisodeTerms>)> {
+    let (config, _) = read_config_file(&run_dir.join(files::CONFIG))?;
+    let state = load_state(&run_dir.join(files::CHECKPOINT))?;
+    if episodes == Some(0) {
+        return Err(AgentError::out_of_range("--episodes", 0, "an integer ≥ 1"));
+    }
+    let mut policy = state.policy;
+    policy.after_load();
+    let episodes = episodes.unwrap_or(config.eval.episodes);
+    let mut terms = Vec::with_capacity(2 * episodes as usize);
+    let eval = evaluate_both_in(
+        &config,
+        &|| Ok(make_env(&config)?.1),
+        &policy,
+        &state.obs_norm,
+        episodes,
+        Some(&mut terms),
+    )?;
+    Ok((eval, terms))
 }
 
 /// The final actor parameters of a run folder (its checkpoint), for inspection and tests.

@@ -166,3 +166,64 @@ fn a_record_round_trips_and_matches_its_raw_folder() {
     assert!(err.contains("version 99"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
 }
+
+/// `evaluate_run_terms` (behind `cargo xtask eval --terms`) breaks every test episode of both modes down without
+/// changing the evaluation: its returns are `evaluate_run_both`'s bit for bit, each episode's reward terms add up to
+/// its return (tolerance 1e-9 relative: the env sums the terms in Gymnasium's order, the row in step order), and the
+/// per-episode saturated shares average to the mode's `saturated` (every Pendulum episode has the same length).
+#[test]
+fn episode_terms_break_down_both_modes_without_changing_them() {
+    let dir = tmp("terms");
+    let cfg = config(
+        "paper",
+        Algo::PpoClip,
+        &[("run.budget", "20"), ("eval.episodes", "4")],
+    );
+    run::train(&cfg, &dir, |_| {}).unwrap();
+    let (eval, terms) = run::evaluate_run_terms(&dir, None).unwrap();
+    assert_eq!(eval, run::evaluate_run_both(&dir, None).unwrap());
+    assert_eq!(terms.len(), 8);
+    for mode in [&eval, eval.other_mode.as_deref().unwrap()] {
+        let rows: Vec<_> = terms
+            .iter()
+            .filter(|t| t.deterministic == mode.deterministic)
+            .collect();
+        let returns: Vec<f64> = rows.iter().map(|t| t.ret).collect();
+        assert_eq!(returns, mode.returns);
+        for t in &rows {
+            let sum = t.forward + t.healthy + t.other - t.ctrl_cost - t.contact_cost;
+            assert!((sum - t.ret).abs() <= 1e-9 * t.ret.abs().max(1.0), "{t:?}");
+            assert!(t.ctrl_cost > 0.0 && t.other < 0.0, "{t:?}");
+            assert_eq!(t.length, cfg.run.episode_cap);
+            assert!(t.truncated && !t.terminated && !t.unstable);
+            assert_eq!(t.final_obs.len(), 3);
+            assert!(t.sigma_mean.is_some_and(|s| s > 0.0));
+        }
+        let mean_saturated = rows.iter().map(|t| t.saturated).sum::<f64>() / rows.len() as f64;
+        assert!((mean_saturated - mode.saturated.unwrap()).abs() < 1e-12);
+    }
+    // The first rows are the Table-3 mode's, in episode order.
+    assert!(
+        terms[..4]
+            .iter()
+            .all(|t| t.deterministic == eval.deterministic)
+    );
+    assert_eq!(
+        terms[..4].iter().map(|t| t.episode).collect::<Vec<_>>(),
+        [0, 1, 2, 3]
+    );
+
+    let csv = dir.join("terms.csv");
+    agents::episode_terms::write_csv(&csv, &terms).unwrap();
+    let text = std::fs::read_to_string(&csv).unwrap();
+    let mut lines = text.lines();
+    assert_eq!(lines.next(), Some(agents::episode_terms::TERMS_HEADER));
+    let first: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(
+        first.len(),
+        agents::episode_terms::TERMS_HEADER.split(',').count()
+    );
+    assert_eq!(first[2].parse::<f64>().unwrap(), terms[0].ret);
+    assert_eq!(lines.count(), 7);
+    std::fs::remove_dir_all(&dir).unwrap();
+}
