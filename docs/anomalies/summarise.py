@@ -1,0 +1,101 @@
+#!/usr/bin/env python3
+"""Summaries behind docs/REPRODUCTION.md, "Anomalies, measured" (standard library only).
+
+  summarise.py terms [--hopper] FILE...
+                                    per evaluation mode of each `cargo xtask eval --terms FILE` CSV: return, length,
+                                    the reward terms summed per episode, saturated share, mean sigma, how episodes end
+                                    (--hopper: which Gymnasium-v4 termination condition the final observation breaks)
+  summarise.py sigma RUN_DIR [BINS] sigma over training from metrics.csv's entropy, beside the training return of
+                                    episodes.csv and the largest per-update KL, in BINS equal slices of the run
+"""
+import csv
+import json
+import math
+import statistics as st
+import sys
+
+# Hopper-v4 (docs: /work/shared/docs/gym-v4-spec.md): healthy iff 0.7 < z, -0.2 < angle < 0.2 and every entry of
+# qpos[2:6] and of the raw qvel lies in (-100, 100). The observation starts with z = qpos[1] and angle = qpos[2]; its
+# qvel is clipped at +-10, so a termination that breaks neither z nor the angle is the state bound.
+def hopper_cause(obs):
+    z_broken, angle_broken = obs[0] <= 0.7, abs(obs[1]) >= 0.2
+    if z_broken and angle_broken:
+        return "z+angle"
+    if z_broken:
+        return "z"
+    if angle_broken:
+        return "angle>0" if obs[1] > 0 else "angle<0"
+    return "state bound"
+
+
+def terms(paths, hopper):
+    for path in paths:
+        rows = list(csv.DictReader(open(path)))
+        for mode in ("deterministic", "stochastic"):
+            r = [x for x in rows if x["mode"] == mode]
+            if not r:
+                continue
+            mean = lambda key: st.mean(float(x[key]) for x in r)
+            ret = [float(x["return"]) for x in r]
+            sigmas = [float(x["sigma_mean"]) for x in r if x["sigma_mean"]]
+            ends = {}
+            for x in r:
+                obs = [float(v) for v in x["final_obs"].split()]
+                if x["unstable"] == "true":
+                    end = "unstable"
+                elif x["terminated"] == "true":
+                    end = hopper_cause(obs) if hopper else "terminated"
+                else:
+                    end = "cap"
+                ends[end] = ends.get(end, 0) + 1
+            lengths = sorted(int(x["length"]) for x in r)
+            quartiles = st.quantiles(lengths, n=4) if len(lengths) > 1 else lengths * 3
+            extra = ""
+            if hopper:
+                ended = [[float(v) for v in x["final_obs"].split()] for x in r if x["terminated"] == "true"]
+                if ended:
+                    extra = (f", at termination z {min(o[0] for o in ended):.3f} … {max(o[0] for o in ended):.3f} and "
+                             f"angle {min(o[1] for o in ended):.4f} … {max(o[1] for o in ended):.4f}")
+            print(
+                f"{path} {mode}: {len(r)} episodes, return {st.mean(ret):.2f} ± {st.pstdev(ret):.2f}, "
+                f"length mean {st.mean(lengths):.1f} min/quartiles/max {lengths[0]}/{quartiles[0]:g}/{quartiles[1]:g}/"
+                f"{quartiles[2]:g}/{lengths[-1]}, "
+                f"forward {mean('forward'):.2f}, healthy {mean('healthy'):.2f}, other {mean('other'):.2f}, "
+                f"-ctrl {-mean('ctrl_cost'):.2f} ({mean('ctrl_cost') / st.mean(lengths):.3f}/step), "
+                f"-contact {-mean('contact_cost'):.2f}, saturated {mean('saturated'):.3f}, "
+                f"sigma {st.mean(sigmas) if sigmas else float('nan'):.3f}, ends {dict(sorted(ends.items()))}{extra}"
+            )
+        fell = {x["episode"] for x in rows if x["mode"] == "deterministic" and x["terminated"] == "true"}
+        capped = {x["episode"] for x in rows if x["mode"] == "stochastic" and x["truncated"] == "true"}
+        if fell and capped:
+            print(f"{path}: of the {len(fell)} initial states on which the mean action terminates, "
+                  f"{len(fell & capped)} give a sampled-action episode that reaches the cap")
+
+
+def sigma(run, bins):
+    metrics = list(csv.DictReader(open(f"{run}/metrics.csv")))
+    episodes = list(csv.DictReader(open(f"{run}/episodes.csv")))
+    n = json.load(open(f"{run}/run.json"))["act_dim"]
+    # Diagonal Gaussian: H = sum_k log sigma_k + n/2 (1 + ln 2 pi), so exp(H/n - (1 + ln 2 pi)/2) is the geometric
+    # mean of the n sigmas (metrics.csv's entropy is the batch mean of the per-state entropy).
+    const = (1 + math.log(2 * math.pi)) / 2
+    u, e = len(metrics), len(episodes)
+    print(f"{run}: {u} updates, {e} episodes, {n} action dims")
+    for b in range(bins):
+        ms = metrics[b * u // bins:(b + 1) * u // bins]
+        es = episodes[b * e // bins:(b + 1) * e // bins]
+        sig = [math.exp(float(m["entropy"]) / n - const) for m in ms]
+        kl = max(float(m["kl_old_new"]) for m in ms)
+        ret = st.mean(float(x["return"]) for x in es)
+        print(f"  episodes {b * e // bins:>5}-{(b + 1) * e // bins - 1:>5}: sigma mean {st.mean(sig):7.3f} "
+              f"(last update {sig[-1]:7.3f}), training return {ret:8.2f}, largest KL {kl:.3g}")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) >= 3 and sys.argv[1] == "terms":
+        hopper = sys.argv[2] == "--hopper"
+        terms(sys.argv[3 if hopper else 2:], hopper)
+    elif len(sys.argv) in (3, 4) and sys.argv[1] == "sigma":
+        sigma(sys.argv[2], int(sys.argv[3]) if len(sys.argv) == 4 else 10)
+    else:
+        sys.exit(__doc__)
