@@ -190,6 +190,30 @@ mod tests {
         assert!(zero.returns.iter().all(|r| *r <= 0.0));
     }
 
+    /// What `cargo xtask eval --baseline ... --terms` writes: one row per episode whose terms add up to its return
+    /// (tolerance 1e-9 relative: the env sums them in Gymnasium's order); the zero action pays no control cost at all.
+    #[test]
+    fn baseline_episodes_are_broken_down_into_their_reward_terms() {
+        for baseline in [Baseline::Random, Baseline::Zero] {
+            let eval = evaluate(Task::Pendulum, baseline, 3, 50, 11).unwrap();
+            assert_eq!(eval.terms.len(), 3);
+            for (t, ret) in eval.terms.iter().zip(&eval.returns) {
+                assert_eq!(t.ret, *ret);
+                let sum = t.forward + t.healthy + t.other - t.ctrl_cost - t.contact_cost;
+                assert!((sum - ret).abs() <= 1e-9 * ret.abs().max(1.0), "{t:?}");
+                assert_eq!(t.length, 50);
+                assert!(t.truncated && !t.terminated);
+                assert_eq!(t.sigma_mean, None);
+                assert_eq!(t.deterministic, baseline == Baseline::Zero);
+                match baseline {
+                    Baseline::Zero => assert_eq!((t.ctrl_cost, t.saturated), (0.0, 0.0)),
+                    // u ~ U(-2, 2): 0.001 E[u²] = 0.001 · 4/3 per step; 50 steps give 0.067 in expectation.
+                    Baseline::Random => assert!(t.ctrl_cost > 0.01 && t.ctrl_cost < 0.2, "{t:?}"),
+                }
+            }
+        }
+    }
+
     #[test]
     fn zero_action_hopper_earns_the_healthy_reward() {
         // With a 120-step cap the zero-action Hopper stays healthy for a while and collects about 1 per step

@@ -107,3 +107,69 @@ fn run_baseline(args: &Args, name: &str) -> anyhow::Result<()> {
     println!("{}", serde_json::to_string_pretty(&result)?);
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::Parser;
+
+    #[derive(Debug, Parser)]
+    struct Cli {
+        #[command(flatten)]
+        args: super::Args,
+    }
+
+    fn parse(line: &[&str]) -> Result<super::Args, clap::Error> {
+        Cli::try_parse_from(std::iter::once("eval").chain(line.iter().copied())).map(|c| c.args)
+    }
+
+    #[test]
+    fn a_run_or_a_baseline_with_its_task_and_terms_file() {
+        assert!(parse(&["--run", "r", "--terms", "t.csv"]).is_ok());
+        let baseline = parse(&[
+            "--baseline",
+            "zero",
+            "--task",
+            "reacher",
+            "--profile",
+            "quick",
+            "--terms",
+            "t.csv",
+        ])
+        .unwrap();
+        assert_eq!(baseline.baseline.as_deref(), Some("zero"));
+        assert_eq!(baseline.profile, "quick");
+        for bad in [
+            &[][..],
+            &["--baseline", "zero", "--terms", "t.csv"],
+            &["--baseline", "zero", "--task", "reacher"],
+            &[
+                "--run",
+                "r",
+                "--baseline",
+                "zero",
+                "--task",
+                "reacher",
+                "--terms",
+                "t.csv",
+            ],
+            &["--run", "r", "--task", "reacher"],
+        ] {
+            assert!(parse(bad).is_err(), "{bad:?} should be refused");
+        }
+    }
+
+    #[test]
+    fn an_unknown_baseline_is_named() {
+        let args = parse(&[
+            "--baseline",
+            "greedy",
+            "--task",
+            "pendulum",
+            "--terms",
+            "/nonexistent/t.csv",
+        ])
+        .unwrap();
+        let err = format!("{:#}", super::run(&args).unwrap_err());
+        assert!(err.contains("`greedy`"), "{err}");
+    }
+}
