@@ -8,6 +8,7 @@
 
 use std::path::Path;
 
+use agents::episode_terms::EpisodeAccumulator;
 use agents::record::{EvalResult, RunInfo, write_json};
 use anyhow::Context;
 use envs::{Env, Task};
@@ -49,6 +50,8 @@ pub struct BaselineEval {
     pub returns: Vec<f64>,
     /// Environment steps taken over all episodes.
     pub env_steps: u64,
+    /// Every episode broken down (reward terms, length, ending), for `cargo xtask eval --baseline ... --terms`.
+    pub terms: Vec<agents::episode_terms::EpisodeTerms>,
 }
 
 // The written eval.json takes its statistics from `agents::record::EvalResult::from_returns`; the tests read the
@@ -82,9 +85,17 @@ pub fn evaluate(
     let mut action = vec![0.0; low.len()];
     let mut returns = Vec::with_capacity(episodes.min(1 << 16));
     let mut env_steps = 0;
+    let mut terms = Vec::with_capacity(episodes);
+    let tolerance: Vec<f64> = low
+        .iter()
+        .zip(&high)
+        .map(|(l, h)| agents::record::SATURATION_TOLERANCE * (h - l))
+        .collect();
     for episode in 0..episodes {
         env.reset(Some(seed.wrapping_add(episode as u64)));
         let mut episode_return = 0.0;
+        let mut detail =
+            EpisodeAccumulator::new(baseline == Baseline::Zero, u32::try_from(episode)?);
         loop {
             for (k, a) in action.iter_mut().enumerate() {
                 *a = match baseline {
@@ -100,13 +111,25 @@ pub fn evaluate(
             })?;
             env_steps += 1;
             episode_return += step.reward;
+            let at_bound = action
+                .iter()
+                .zip(low.iter().zip(&high).zip(&tolerance))
+                .filter(|(a, ((l, h), t))| **a <= *l + *t || **a >= *h - *t)
+                .count();
+            detail.add_saturation(at_bound as u64, action.len() as u64);
+            detail.add_step(&step);
             if step.terminated || step.truncated {
                 break;
             }
         }
         returns.push(episode_return);
+        terms.push(detail.finish());
     }
-    Ok(BaselineEval { returns, env_steps })
+    Ok(BaselineEval {
+        returns,
+        env_steps,
+        terms,
+    })
 }
 
 /// The profile a baseline is recorded under: its name and, for `reproduce --variant`, the variant.
@@ -175,6 +198,30 @@ mod tests {
         assert_ne!(first.returns, zero.returns);
         // Pendulum's reward is -(angle² + 0.1 speed² + 0.001 u²) <= 0 on every step.
         assert!(zero.returns.iter().all(|r| *r <= 0.0));
+    }
+
+    /// What `cargo xtask eval --baseline ... --terms` writes: one row per episode whose terms add up to its return
+    /// (tolerance 1e-9 relative: the env sums them in Gymnasium's order); the zero action pays no control cost at all.
+    #[test]
+    fn baseline_episodes_are_broken_down_into_their_reward_terms() {
+        for baseline in [Baseline::Random, Baseline::Zero] {
+            let eval = evaluate(Task::Pendulum, baseline, 3, 50, 11).unwrap();
+            assert_eq!(eval.terms.len(), 3);
+            for (t, ret) in eval.terms.iter().zip(&eval.returns) {
+                assert_eq!(t.ret, *ret);
+                let sum = t.forward + t.healthy + t.other - t.ctrl_cost - t.contact_cost;
+                assert!((sum - ret).abs() <= 1e-9 * ret.abs().max(1.0), "{t:?}");
+                assert_eq!(t.length, 50);
+                assert!(t.truncated && !t.terminated);
+                assert_eq!(t.sigma_mean, None);
+                assert_eq!(t.deterministic, baseline == Baseline::Zero);
+                match baseline {
+                    Baseline::Zero => assert_eq!((t.ctrl_cost, t.saturated), (0.0, 0.0)),
+                    // u ~ U(-2, 2): 0.001 E[u²] = 0.001 · 4/3 per step; 50 steps give 0.067 in expectation.
+                    Baseline::Random => assert!(t.ctrl_cost > 0.01 && t.ctrl_cost < 0.2, "{t:?}"),
+                }
+            }
+        }
     }
 
     #[test]

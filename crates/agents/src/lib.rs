@@ -28,6 +28,7 @@
 
 pub mod advantage;
 pub mod config;
+pub mod episode_terms;
 mod error;
 pub mod fault;
 pub mod lock;
