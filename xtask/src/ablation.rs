@@ -201,8 +201,8 @@ pub fn reproduce_args(args: &Args, variant: &Variant) -> anyhow::Result<crate::r
         argv.push(records.display().to_string());
     }
     // The baselines depend only on the task, the episode cap and the test episodes, which no variant changes:
-    // evaluate them once, with the printed protocol.
-    if variant.label != "paper" {
+    // evaluate them with each profile's own grid, not again for every variant of it.
+    if variant.variant.is_some() {
         argv.push("--no-baselines".into());
     }
     for set in variant.sets {
@@ -593,7 +593,7 @@ mod tests {
             assert_eq!(variant.label, expected_label);
             let sets: Vec<String> = variant.sets.iter().map(|s| s.to_string()).collect();
             assert_eq!(built.overrides, sets);
-            assert_eq!(built.no_baselines, variant.label != "paper");
+            assert_eq!(built.no_baselines, variant.variant.is_some());
             assert!(built.no_report);
         }
     }
