@@ -1,7 +1,13 @@
 //! `verdicts.md`: one line per claim of the paper's Section 4.3 (and the Figure 4 claim of §4.2),
-//! each "confirmed", "not confirmed at 5 %" (a significance claim that our tests do not support),
-//! "not confirmed" (an ordering claim, no test involved, that our numbers contradict) or "not testable
-//! (missing runs)", with the numbers behind it.
+//! each "supported", "contradicted", "not supported" or "not testable (missing runs)", with the numbers
+//! behind it.
+//!
+//! Evidence against a claim and absence of evidence must read differently, so each claim has three
+//! outcomes once its cells exist. A significance claim is *supported* when every comparison it needs is
+//! significant at 5 % in the claimed direction, *contradicted* when any comparison is significant in the
+//! opposite direction, and *not supported* otherwise. An ordering claim (means only, no test) is
+//! supported when every ordering holds strictly, contradicted when any is strictly reversed, and not
+//! supported only when a pair ties.
 //!
 //! Where a claim rests on action counts, the true counts (2, 2, 3, 6, 8, 17) are used: the paper's
 //! Table 1 swaps the action and observation columns for Hopper, Walker2d, Ant and Humanoid (errata §6),
@@ -12,19 +18,19 @@ use std::fmt::Write as _;
 
 use super::curves::ShareSummary;
 use super::published::{self, CIM_ALGOS, PAPER_ALGOS, PAPER_TASKS};
-use super::significance::{ALPHA, compare_means, why_not};
+use super::significance::{ALPHA, TestResult, compare_means, why_not};
 use super::stats;
 use super::table::Cells;
 
 /// The outcome of one claim.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Verdict {
-    /// Our runs support it.
-    Confirmed,
-    /// A significance claim our tests do not support at 5 %.
-    NotConfirmedAt5,
-    /// An ordering claim our means contradict.
-    NotConfirmed,
+    /// Every comparison the claim needs goes its way (significantly, where it claims significance).
+    Supported,
+    /// Some comparison goes significantly the other way, or an ordering the claim states is reversed.
+    Contradicted,
+    /// Neither: some comparison is in the claimed direction but not significant, or a pair ties.
+    NotSupported,
     /// Some cell it needs has fewer than 2 finished seeds.
     NotTestable,
 }
@@ -32,10 +38,44 @@ pub enum Verdict {
 impl Verdict {
     fn text(self) -> &'static str {
         match self {
-            Verdict::Confirmed => "confirmed",
-            Verdict::NotConfirmedAt5 => "not confirmed at 5 %",
-            Verdict::NotConfirmed => "not confirmed",
+            Verdict::Supported => "supported",
+            Verdict::Contradicted => "contradicted",
+            Verdict::NotSupported => "not supported",
             Verdict::NotTestable => "not testable (missing runs)",
+        }
+    }
+
+    /// Folds per-comparison outcomes: any contradiction wins, then any missing support.
+    fn combine(outcomes: impl IntoIterator<Item = Verdict>) -> Verdict {
+        outcomes
+            .into_iter()
+            .fold(Verdict::Supported, |acc, v| match (acc, v) {
+                (Verdict::NotTestable, _) | (_, Verdict::NotTestable) => Verdict::NotTestable,
+                (Verdict::Contradicted, _) | (_, Verdict::Contradicted) => Verdict::Contradicted,
+                (Verdict::NotSupported, _) | (_, Verdict::NotSupported) => Verdict::NotSupported,
+                _ => Verdict::Supported,
+            })
+    }
+
+    /// A Welch comparison; `claimed_positive`: the claim says the test's `mean_difference` is > 0.
+    fn of_test(test: &TestResult, claimed_positive: bool) -> Verdict {
+        match test {
+            Ok(w) if w.p < ALPHA && (w.mean_difference > 0.0) == claimed_positive => {
+                Verdict::Supported
+            }
+            Ok(w) if w.p < ALPHA && w.mean_difference != 0.0 => Verdict::Contradicted,
+            _ => Verdict::NotSupported,
+        }
+    }
+
+    /// An ordering `claimed_higher > other` of two means, no test.
+    fn of_ordering(claimed_higher: f64, other: f64) -> Verdict {
+        if claimed_higher > other {
+            Verdict::Supported
+        } else if claimed_higher < other {
+            Verdict::Contradicted
+        } else {
+            Verdict::NotSupported
         }
     }
 }
@@ -91,7 +131,7 @@ fn claim_kl_lowest(cells: &Cells) -> Claim {
     let others: Vec<&str> = PAPER_ALGOS[1..].to_vec();
     let mut lines = Vec::new();
     let (mut ordered, mut significant, mut total) = (0, 0, 0);
-    let mut all_ok = true;
+    let mut outcomes = Vec::new();
     for task in PAPER_TASKS {
         for other in &others {
             let (Some(kl), Some(o)) = (mean_of(cells, task, "ppo-kl"), mean_of(cells, task, other))
@@ -104,10 +144,12 @@ fn claim_kl_lowest(cells: &Cells) -> Claim {
             let test = compare_means(cells, task, other, "ppo-kl");
             let sig = matches!(&test, Ok(w) if w.p < ALPHA && w.mean_difference > 0.0);
             significant += usize::from(sig);
-            // Swimmer needs the ordering only; the other tasks need significance.
-            if !below || (task != "swimmer" && !sig) {
-                all_ok = false;
-            }
+            // Swimmer needs the ordering only ("slightly"); the other tasks need significance.
+            outcomes.push(if task == "swimmer" {
+                Verdict::of_ordering(o, kl)
+            } else {
+                Verdict::of_test(&test, true)
+            });
             let p = test.map_or_else(|e| why_not(&e), |w| format!("p = {:.4}", w.p));
             lines.push(format!("{task}: KL {kl:.2} vs {other} {o:.2} ({p})"));
         }
@@ -122,16 +164,11 @@ fn claim_kl_lowest(cells: &Cells) -> Claim {
     Claim {
         label: "(1a)".into(),
         statement: statement.into(),
-        verdict: if all_ok {
-            Verdict::Confirmed
-        } else if ordered == total {
-            Verdict::NotConfirmedAt5
-        } else {
-            Verdict::NotConfirmed
-        },
+        verdict: Verdict::combine(outcomes),
         evidence: format!(
             "{partial} Criterion: below all four on every task, and Welch p < {ALPHA} against each \
-             except on Swimmer. {}",
+             except on Swimmer; contradicted by a significant difference the other way, or on Swimmer \
+             by PPO-KL's mean above another's. {}",
             lines.join("; ")
         ),
     }
@@ -169,7 +206,7 @@ fn claim_kl_trend(cells: &Cells) -> Claim {
         return not_testable("(1b)", statement, &gaps, paper_text);
     }
     let ours = evaluate(&|t, a| mean_of(cells, t, a));
-    let Some((shortfalls, rho, p)) = ours else {
+    let Some((shortfalls, rho, p_upper)) = ours else {
         return Claim {
             label: "(1b)".into(),
             statement: statement.into(),
@@ -178,6 +215,15 @@ fn claim_kl_trend(cells: &Cells) -> Claim {
                 "the shortfall is undefined (the other algorithms average 0 on a task).{paper_text}"
             ),
         };
+    };
+    // The lower tail: the same exact test on the negated shortfalls.
+    let p_lower = {
+        let actions: Vec<f64> = PAPER_TASKS
+            .iter()
+            .map(|t| published::true_action_count(t).unwrap_or_default() as f64)
+            .collect();
+        let negated: Vec<f64> = shortfalls.iter().map(|s| -s).collect();
+        stats::spearman_permutation_p(&actions, &negated).unwrap_or(1.0)
     };
     let listing: Vec<String> = PAPER_TASKS
         .iter()
@@ -198,16 +244,18 @@ fn claim_kl_trend(cells: &Cells) -> Claim {
     Claim {
         label: "(1b)".into(),
         statement: statement.into(),
-        verdict: if rho > 0.0 && p < ALPHA {
-            Verdict::Confirmed
+        verdict: if rho > 0.0 && p_upper < ALPHA {
+            Verdict::Supported
+        } else if rho < 0.0 && p_lower < ALPHA {
+            Verdict::Contradicted
         } else {
-            Verdict::NotConfirmedAt5
+            Verdict::NotSupported
         },
         evidence: format!(
             "PPO-KL's shortfall (mean of the other four − PPO-KL) / |mean of the other four|: {}. \
              Spearman ρ against the true action counts (2, 2, 3, 6, 8, 17; Table 1's printed 11, 17, \
              111, 376 are observation sizes, errata §6) = {rho:.3}, exact one-sided permutation p = \
-             {p:.3} (720 orderings).{paper_text}",
+             {p_upper:.3} for an increase, {p_lower:.3} for a decrease (720 orderings).{paper_text}",
             listing.join(", ")
         ),
     }
@@ -222,6 +270,7 @@ fn claim_cim_beats_kl(cells: &Cells) -> Claim {
     let gaps = missing(cells, &PAPER_TASKS, &algos);
     let (mut higher_sig, mut lower_std, mut total) = (0, 0, 0);
     let mut failures = Vec::new();
+    let mut outcomes = Vec::new();
     for task in PAPER_TASKS {
         let kl = cells.get(task, "ppo-kl");
         for variant in CIM_ALGOS {
@@ -235,6 +284,17 @@ fn claim_cim_beats_kl(cells: &Cells) -> Claim {
             let std_lower = cell.mean_std() < kl.mean_std();
             higher_sig += usize::from(sig);
             lower_std += usize::from(std_lower);
+            // The std half is read as Table 3 shows it (the mean per-seed std, an ordering) for
+            // support; only a significant Welch difference of the per-seed stds contradicts it, as a
+            // spread measured on 4 seeds is too noisy for its ordering alone to count against.
+            let std_test = stats::welch_t_test(&cell.seed_stds, &kl.seed_stds);
+            let std_outcome = match Verdict::of_test(&std_test, false) {
+                Verdict::Contradicted => Verdict::Contradicted,
+                _ if std_lower => Verdict::Supported,
+                _ => Verdict::NotSupported,
+            };
+            outcomes.push(Verdict::of_test(&test, true));
+            outcomes.push(std_outcome);
             if !sig || !std_lower {
                 let p = test.map_or_else(
                     |e| why_not(&e),
@@ -258,15 +318,15 @@ fn claim_cim_beats_kl(cells: &Cells) -> Claim {
     Claim {
         label: "(2a)".into(),
         statement: statement.into(),
-        verdict: if failures.is_empty() {
-            Verdict::Confirmed
-        } else {
-            Verdict::NotConfirmedAt5
-        },
+        verdict: Verdict::combine(outcomes),
         evidence: if failures.is_empty() {
             summary
         } else {
-            format!("{summary} Failing: {}.", failures.join("; "))
+            format!(
+                "{summary} Contradicted by a variant significantly below PPO-KL or with significantly \
+                 higher per-seed stds. Not meeting the claim: {}.",
+                failures.join("; ")
+            )
         },
     }
 }
@@ -280,23 +340,26 @@ fn claim_cim_beats_clip(cells: &Cells) -> Claim {
         .copied()
         .filter(|t| *t != "humanoid")
         .collect();
-    let count = |means: &dyn Fn(&str, &str) -> Option<f64>| -> (usize, usize, Vec<String>) {
-        let (mut above, mut total, mut below) = (0, 0, Vec::new());
-        for task in &tasks {
-            for variant in CIM_ALGOS {
-                if let (Some(v), Some(c)) = (means(task, variant), means(task, "ppo-clip")) {
-                    total += 1;
-                    if v > c {
-                        above += 1;
-                    } else {
-                        below.push(format!("{task}/{variant} {v:.2} ≤ {c:.2}"));
+    let count =
+        |means: &dyn Fn(&str, &str) -> Option<f64>| -> (usize, usize, Vec<String>, Verdict) {
+            let (mut above, mut total, mut below) = (0, 0, Vec::new());
+            let mut outcomes = Vec::new();
+            for task in &tasks {
+                for variant in CIM_ALGOS {
+                    if let (Some(v), Some(c)) = (means(task, variant), means(task, "ppo-clip")) {
+                        total += 1;
+                        outcomes.push(Verdict::of_ordering(v, c));
+                        if v > c {
+                            above += 1;
+                        } else {
+                            below.push(format!("{task}/{variant} {v:.2} ≤ {c:.2}"));
+                        }
                     }
                 }
             }
-        }
-        (above, total, below)
-    };
-    let (paper_above, paper_total, _) = count(&|t, a| published::table3(t, a).map(|p| p.mean));
+            (above, total, below, Verdict::combine(outcomes))
+        };
+    let (paper_above, paper_total, _, _) = count(&|t, a| published::table3(t, a).map(|p| p.mean));
     let paper_text = format!(
         "The paper's own Table 3 has {paper_above} of {paper_total} variant means above PPO-Clip's (Hopper's \
          and Reacher's PPO-CIM are below), so the claim holds there only for most, not all, variants."
@@ -304,7 +367,7 @@ fn claim_cim_beats_clip(cells: &Cells) -> Claim {
     let mut algos = CIM_ALGOS.to_vec();
     algos.push("ppo-clip");
     let gaps = missing(cells, &tasks, &algos);
-    let (above, total, below) = count(&|t, a| mean_of(cells, t, a));
+    let (above, total, below, verdict) = count(&|t, a| mean_of(cells, t, a));
     let significant = tasks
         .iter()
         .flat_map(|t| CIM_ALGOS.iter().map(move |v| (t, v)))
@@ -324,11 +387,7 @@ fn claim_cim_beats_clip(cells: &Cells) -> Claim {
     Claim {
         label: "(2b)".into(),
         statement: statement.into(),
-        verdict: if above == total {
-            Verdict::Confirmed
-        } else {
-            Verdict::NotConfirmed
-        },
+        verdict,
         evidence: format!(
             "{summary}{}{}",
             if below.is_empty() {
@@ -352,6 +411,7 @@ fn claim_taylor_stable(cells: &Cells) -> Claim {
     let gaps = missing(cells, &tasks, &CIM_ALGOS);
     let (mut lower, mut significant, mut total) = (0, 0, 0);
     let mut lines = Vec::new();
+    let mut outcomes = Vec::new();
     for task in tasks {
         let cim = cells.get(task, "ppo-cim");
         for variant in ["ppo-cim-1", "ppo-cim-2"] {
@@ -365,6 +425,7 @@ fn claim_taylor_stable(cells: &Cells) -> Claim {
             let test = stats::welch_t_test(&cell.seed_stds, &cim.seed_stds);
             let sig = matches!(&test, Ok(w) if w.p < ALPHA && w.mean_difference < 0.0);
             significant += usize::from(sig);
+            outcomes.push(Verdict::of_test(&test, false));
             let between = |v: &[f64]| stats::sample_variance(v).map_or(f64::NAN, f64::sqrt);
             let p = test.map_or_else(|e| why_not(&e), |w| format!("p = {:.4}", w.p));
             lines.push(format!(
@@ -384,11 +445,7 @@ fn claim_taylor_stable(cells: &Cells) -> Claim {
     Claim {
         label: "(3)".into(),
         statement: statement.into(),
-        verdict: if significant == total {
-            Verdict::Confirmed
-        } else {
-            Verdict::NotConfirmedAt5
-        },
+        verdict: Verdict::combine(outcomes),
         evidence: format!("{summary} {}", lines.join("; ")),
     }
 }
@@ -416,17 +473,16 @@ fn claims_fig4(shares: &[ShareSummary]) -> Vec<Claim> {
         .filter(|t| find(t).is_none())
         .collect();
     let over = if absent.is_empty() {
-        let ok = PAPER_TASKS
-            .iter()
-            .all(|t| find(t).is_some_and(|s| s.mean_share > 0.9));
+        let verdict = Verdict::combine(
+            PAPER_TASKS
+                .iter()
+                .filter_map(|t| find(t))
+                .map(|s| Verdict::of_ordering(s.mean_share, 0.9)),
+        );
         Claim {
             label: "(Fig. 4)".into(),
             statement: statement.into(),
-            verdict: if ok {
-                Verdict::Confirmed
-            } else {
-                Verdict::NotConfirmed
-            },
+            verdict,
             evidence: format!(
                 "Mean over seeds of each seed's mean share over updates: {}.",
                 listing.join(", ")
@@ -459,11 +515,10 @@ fn claims_fig4(shares: &[ShareSummary]) -> Vec<Claim> {
         Some(v) => Claim {
             label: "(Fig. 4, trend)".into(),
             statement: trend_statement.into(),
-            verdict: if v[0] < v[1] && v[1] < v[2] {
-                Verdict::Confirmed
-            } else {
-                Verdict::NotConfirmed
-            },
+            verdict: Verdict::combine([
+                Verdict::of_ordering(v[1], v[0]),
+                Verdict::of_ordering(v[2], v[1]),
+            ]),
             evidence: format!(
                 "hopper {:.1} %, walker2d {:.1} %, humanoid {:.1} % (an ordering of three means; no test).",
                 100.0 * v[0],
@@ -505,9 +560,11 @@ pub fn markdown(profile: &str, claims: &[Claim]) -> String {
         md,
         "Claims (1)–(3) are the numbered list of the paper's Section 4.3 (learning curves and Table 3); \
          (Fig. 4) is Section 4.2's. Tests use one number per seed (see stats.md), Welch's two-sided t-test \
-         at {ALPHA}; \"not confirmed at 5 %\" marks a significance claim our tests do not support, \
-         \"not confirmed\" an ordering our means contradict, \"not testable\" a claim some needed cell has \
-         fewer than 2 finished seeds for. Action counts are the true ones (2, 2, 3, 6, 8, 17): the paper's \
+         at {ALPHA}. \"Supported\": every comparison the claim needs goes its way, significantly where \
+         it claims significance. \"Contradicted\": some comparison is significant in the opposite \
+         direction, or an ordering the claim states (no test) is reversed. \"Not supported\": neither — \
+         the evidence is too weak either way (or two means tie). \"Not testable\": some needed cell has \
+         fewer than 2 finished seeds. Action counts are the true ones (2, 2, 3, 6, 8, 17): the paper's \
          Table 1 swaps action and observation sizes for Hopper, Walker2d, Ant and Humanoid (errata §6).\n"
     );
     for claim in claims {
@@ -521,4 +578,390 @@ pub fn markdown(profile: &str, claims: &[Claim]) -> String {
         );
     }
     md
+}
+
+#[cfg(test)]
+mod tests {
+    //! Every claim's function on constructed cells, once per outcome. Four seeds per cell; each
+    //! cell's per-seed values are `centre + spread · OFFSETS`, so a cell's mean is its centre and its
+    //! sample std is `spread · 0.8165` (the std of the offsets). With spread 1 and centres 100 apart a
+    //! Welch test is significant beyond doubt (t ≈ 173); with spread 100 and centres 1 apart it is not
+    //! (t ≈ 0.02).
+
+    use std::collections::BTreeMap;
+    use std::path::PathBuf;
+
+    use super::super::load::{EvalSummary, Run, RunKey};
+    use super::*;
+
+    const OFFSETS: [f64; 4] = [-1.0, -0.5, 0.5, 1.0];
+
+    /// A cell's per-seed means and per-seed stds: (mean centre, mean spread, std centre, std spread).
+    #[derive(Clone, Copy)]
+    struct Spec {
+        mean: f64,
+        spread: f64,
+        std: f64,
+        std_spread: f64,
+    }
+
+    fn spec(mean: f64, spread: f64) -> Spec {
+        Spec {
+            mean,
+            spread,
+            std: 10.0,
+            std_spread: 1.0,
+        }
+    }
+
+    /// Cells for every paper task × algorithm; `None` from `f` leaves the cell with one seed.
+    fn cells(f: impl Fn(&str, &str) -> Option<Spec>) -> Cells {
+        let mut runs = Vec::new();
+        for task in PAPER_TASKS {
+            for algo in PAPER_ALGOS {
+                let specs: Vec<(f64, f64)> = match f(task, algo) {
+                    Some(s) => OFFSETS
+                        .iter()
+                        .map(|o| (s.mean + s.spread * o, s.std + s.std_spread * o))
+                        .collect(),
+                    None => vec![(0.0, 1.0)],
+                };
+                for (seed, (mean, std)) in specs.into_iter().enumerate() {
+                    runs.push(Run {
+                        key: RunKey {
+                            profile: "paper".into(),
+                            task: task.into(),
+                            algo: algo.into(),
+                            seed: seed as u64,
+                        },
+                        dir: PathBuf::new(),
+                        info: None,
+                        eval: Some(EvalSummary {
+                            episodes: 100,
+                            deterministic: None,
+                            mean,
+                            std,
+                            returns: Vec::new(),
+                        }),
+                        config: BTreeMap::new(),
+                        episodes: None,
+                        metrics: None,
+                    });
+                }
+            }
+        }
+        Cells::from_runs(&runs)
+    }
+
+    fn verdict(claim: fn(&Cells) -> Claim, cells: &Cells) -> Verdict {
+        let c = claim(cells);
+        eprintln!("{}: {:?}: {}", c.label, c.verdict, c.evidence);
+        c.verdict
+    }
+
+    // (1a) PPO-KL below the others; significantly except on Swimmer.
+
+    #[test]
+    fn kl_lowest_supported_when_significantly_below_and_below_on_swimmer() {
+        // Swimmer: below by 1 among spread 100 (not significant), which its "slightly" allows.
+        let c = cells(|t, a| {
+            Some(match (t, a) {
+                ("swimmer", "ppo-kl") => spec(99.0, 100.0),
+                ("swimmer", _) => spec(100.0, 100.0),
+                (_, "ppo-kl") => spec(0.0, 1.0),
+                _ => spec(100.0, 1.0),
+            })
+        });
+        assert_eq!(verdict(claim_kl_lowest, &c), Verdict::Supported);
+    }
+
+    #[test]
+    fn kl_lowest_contradicted_when_significantly_above_on_one_task() {
+        let c = cells(|t, a| {
+            Some(match (t, a) {
+                ("hopper", "ppo-kl") => spec(200.0, 1.0),
+                (_, "ppo-kl") => spec(0.0, 1.0),
+                _ => spec(100.0, 1.0),
+            })
+        });
+        assert_eq!(verdict(claim_kl_lowest, &c), Verdict::Contradicted);
+    }
+
+    #[test]
+    fn kl_lowest_contradicted_when_above_on_swimmer_even_without_significance() {
+        let c = cells(|t, a| {
+            Some(match (t, a) {
+                ("swimmer", "ppo-kl") => spec(101.0, 100.0),
+                ("swimmer", _) => spec(100.0, 100.0),
+                (_, "ppo-kl") => spec(0.0, 1.0),
+                _ => spec(100.0, 1.0),
+            })
+        });
+        assert_eq!(verdict(claim_kl_lowest, &c), Verdict::Contradicted);
+    }
+
+    #[test]
+    fn kl_lowest_not_supported_when_below_without_significance() {
+        let c = cells(|t, a| {
+            Some(match (t, a) {
+                ("ant", "ppo-kl") => spec(99.0, 100.0),
+                ("ant", _) => spec(100.0, 100.0),
+                (_, "ppo-kl") => spec(0.0, 1.0),
+                _ => spec(100.0, 1.0),
+            })
+        });
+        assert_eq!(verdict(claim_kl_lowest, &c), Verdict::NotSupported);
+    }
+
+    #[test]
+    fn kl_lowest_not_testable_with_a_one_seed_cell() {
+        let c = cells(|t, a| match (t, a) {
+            ("humanoid", "ppo-cim-2") => None,
+            (_, "ppo-kl") => Some(spec(0.0, 1.0)),
+            _ => Some(spec(100.0, 1.0)),
+        });
+        assert_eq!(verdict(claim_kl_lowest, &c), Verdict::NotTestable);
+    }
+
+    // (1b) The shortfall grows with the action count (2, 2, 3, 6, 8, 17 in PAPER_TASKS order).
+
+    fn with_shortfalls(shortfalls: [f64; 6]) -> Cells {
+        cells(move |t, a| {
+            let i = PAPER_TASKS.iter().position(|x| *x == t).unwrap();
+            Some(if a == "ppo-kl" {
+                spec(100.0 * (1.0 - shortfalls[i]), 1.0)
+            } else {
+                spec(100.0, 1.0)
+            })
+        })
+    }
+
+    #[test]
+    fn kl_trend_supported_by_an_increasing_shortfall() {
+        let c = with_shortfalls([0.0, 0.01, 0.1, 0.2, 0.3, 0.4]);
+        assert_eq!(verdict(claim_kl_trend, &c), Verdict::Supported);
+    }
+
+    #[test]
+    fn kl_trend_contradicted_by_a_decreasing_shortfall() {
+        let c = with_shortfalls([0.4, 0.35, 0.3, 0.2, 0.1, 0.0]);
+        assert_eq!(verdict(claim_kl_trend, &c), Verdict::Contradicted);
+    }
+
+    #[test]
+    fn kl_trend_not_supported_without_a_trend() {
+        // ρ = 0.121 (scipy.stats.spearmanr): far from either tail.
+        let c = with_shortfalls([0.1, 0.3, 0.2, 0.1, 0.3, 0.2]);
+        assert_eq!(verdict(claim_kl_trend, &c), Verdict::NotSupported);
+    }
+
+    #[test]
+    fn kl_trend_not_testable_with_a_one_seed_cell() {
+        let c = cells(|t, a| ((t, a) != ("reacher", "ppo-kl")).then_some(spec(1.0, 1.0)));
+        assert_eq!(verdict(claim_kl_trend, &c), Verdict::NotTestable);
+    }
+
+    // (2a) The CIM variants significantly above PPO-KL, with lower per-seed std.
+
+    fn cim_vs_kl(variant_on_hopper: Spec) -> Cells {
+        cells(move |t, a| {
+            Some(match (t, a) {
+                ("hopper", "ppo-cim-1") => variant_on_hopper,
+                (_, "ppo-kl") => Spec {
+                    std: 20.0,
+                    ..spec(100.0, 1.0)
+                },
+                _ => spec(200.0, 1.0),
+            })
+        })
+    }
+
+    #[test]
+    fn cim_beats_kl_supported_when_significantly_higher_with_lower_std() {
+        let c = cim_vs_kl(spec(200.0, 1.0));
+        assert_eq!(verdict(claim_cim_beats_kl, &c), Verdict::Supported);
+    }
+
+    #[test]
+    fn cim_beats_kl_contradicted_when_a_variant_is_significantly_worse() {
+        // The defect of issue 13: this read "not confirmed at 5 %", like absent evidence.
+        let c = cim_vs_kl(spec(0.0, 1.0));
+        assert_eq!(verdict(claim_cim_beats_kl, &c), Verdict::Contradicted);
+    }
+
+    #[test]
+    fn cim_beats_kl_contradicted_by_significantly_higher_stds() {
+        let c = cim_vs_kl(Spec {
+            std: 40.0,
+            ..spec(200.0, 1.0)
+        });
+        assert_eq!(verdict(claim_cim_beats_kl, &c), Verdict::Contradicted);
+    }
+
+    #[test]
+    fn cim_beats_kl_not_supported_when_higher_without_significance() {
+        let c = cim_vs_kl(spec(101.0, 100.0));
+        assert_eq!(verdict(claim_cim_beats_kl, &c), Verdict::NotSupported);
+    }
+
+    #[test]
+    fn cim_beats_kl_not_testable_with_a_one_seed_cell() {
+        let c = cells(|t, a| ((t, a) != ("ant", "ppo-cim")).then_some(spec(1.0, 1.0)));
+        assert_eq!(verdict(claim_cim_beats_kl, &c), Verdict::NotTestable);
+    }
+
+    // (2b) The CIM variants' means above PPO-Clip's on every task but Humanoid (ordering only).
+
+    fn cim_vs_clip(variant_on_reacher: f64) -> Cells {
+        cells(move |t, a| {
+            Some(match (t, a) {
+                ("reacher", "ppo-cim-2") => spec(variant_on_reacher, 100.0),
+                // Humanoid is excluded by the claim: far below there must not count.
+                ("humanoid", "ppo-clip") => spec(1000.0, 1.0),
+                (_, "ppo-clip") => spec(100.0, 100.0),
+                _ => spec(101.0, 100.0),
+            })
+        })
+    }
+
+    #[test]
+    fn cim_beats_clip_supported_by_the_ordering_alone_and_ignores_humanoid() {
+        let c = cim_vs_clip(101.0);
+        assert_eq!(verdict(claim_cim_beats_clip, &c), Verdict::Supported);
+    }
+
+    #[test]
+    fn cim_beats_clip_contradicted_by_one_reversed_ordering() {
+        let c = cim_vs_clip(99.0);
+        assert_eq!(verdict(claim_cim_beats_clip, &c), Verdict::Contradicted);
+    }
+
+    #[test]
+    fn cim_beats_clip_not_supported_by_a_tie() {
+        let c = cim_vs_clip(100.0);
+        assert_eq!(verdict(claim_cim_beats_clip, &c), Verdict::NotSupported);
+    }
+
+    #[test]
+    fn cim_beats_clip_not_testable_with_a_one_seed_cell() {
+        let c = cells(|t, a| ((t, a) != ("swimmer", "ppo-clip")).then_some(spec(1.0, 1.0)));
+        assert_eq!(verdict(claim_cim_beats_clip, &c), Verdict::NotTestable);
+    }
+
+    // (3) PPO-CIM-1/2's per-seed stds significantly below PPO-CIM's on Swimmer, Reacher, Hopper.
+
+    fn taylor_vs_cim(cim2_on_reacher: (f64, f64)) -> Cells {
+        cells(move |t, a| {
+            let (std, std_spread) = match (t, a) {
+                ("reacher", "ppo-cim-2") => cim2_on_reacher,
+                (_, "ppo-cim") => (50.0, 1.0),
+                // Ant is not part of the claim: a larger std there must not count.
+                ("ant", _) => (90.0, 1.0),
+                _ => (10.0, 1.0),
+            };
+            Some(Spec {
+                std,
+                std_spread,
+                ..spec(100.0, 1.0)
+            })
+        })
+    }
+
+    #[test]
+    fn taylor_stable_supported_by_significantly_lower_stds() {
+        let c = taylor_vs_cim((10.0, 1.0));
+        assert_eq!(verdict(claim_taylor_stable, &c), Verdict::Supported);
+    }
+
+    #[test]
+    fn taylor_stable_contradicted_by_a_significantly_higher_std() {
+        let c = taylor_vs_cim((90.0, 1.0));
+        assert_eq!(verdict(claim_taylor_stable, &c), Verdict::Contradicted);
+    }
+
+    #[test]
+    fn taylor_stable_not_supported_by_a_lower_but_noisy_std() {
+        let c = taylor_vs_cim((49.0, 40.0));
+        assert_eq!(verdict(claim_taylor_stable, &c), Verdict::NotSupported);
+    }
+
+    #[test]
+    fn taylor_stable_not_testable_with_a_one_seed_cell() {
+        let c = cells(|t, a| ((t, a) != ("hopper", "ppo-cim-1")).then_some(spec(1.0, 1.0)));
+        assert_eq!(verdict(claim_taylor_stable, &c), Verdict::NotTestable);
+    }
+
+    // Figure 4: shares over 90 % everywhere; increasing over Hopper, Walker2d, Humanoid.
+
+    fn shares(values: [f64; 6]) -> Vec<ShareSummary> {
+        PAPER_TASKS
+            .iter()
+            .zip(values)
+            .map(|(t, v)| ShareSummary {
+                task: (*t).into(),
+                seeds: 4,
+                updates: 100,
+                mean_share: v,
+                min_seed_share: v,
+                above_90: v,
+            })
+            .collect()
+    }
+
+    fn fig4(values: [f64; 6]) -> (Verdict, Verdict) {
+        let claims = claims_fig4(&shares(values));
+        (claims[0].verdict, claims[1].verdict)
+    }
+
+    #[test]
+    fn fig4_outcomes() {
+        // PAPER_TASKS order: swimmer, reacher, hopper, walker2d, ant, humanoid.
+        use Verdict::*;
+        assert_eq!(
+            fig4([0.95, 0.95, 0.91, 0.92, 0.95, 0.93]),
+            (Supported, Supported)
+        );
+        assert_eq!(
+            fig4([0.95, 0.80, 0.91, 0.90, 0.95, 0.93]),
+            (Contradicted, Contradicted)
+        );
+        assert_eq!(
+            fig4([0.95, 0.90, 0.92, 0.92, 0.95, 0.93]),
+            (NotSupported, NotSupported)
+        );
+        let mut partial = shares([0.95; 6]);
+        partial.retain(|s| s.task != "walker2d");
+        let claims = claims_fig4(&partial);
+        assert_eq!(
+            (claims[0].verdict, claims[1].verdict),
+            (NotTestable, NotTestable)
+        );
+    }
+
+    #[test]
+    fn markdown_names_each_outcome() {
+        let claims: Vec<Claim> = [
+            Verdict::Supported,
+            Verdict::Contradicted,
+            Verdict::NotSupported,
+            Verdict::NotTestable,
+        ]
+        .into_iter()
+        .map(|verdict| Claim {
+            label: "(x)".into(),
+            statement: "s".into(),
+            verdict,
+            evidence: "e".into(),
+        })
+        .collect();
+        let md = markdown("paper", &claims);
+        for text in [
+            "**supported**",
+            "**contradicted**",
+            "**not supported**",
+            "**not testable",
+        ] {
+            assert!(md.contains(text), "{text} missing from {md}");
+        }
+    }
 }
