@@ -586,18 +586,7 @@ impl Agent {
             .iter()
             .zip(&buf.returns)
             .map(|(&v, &r)| {
-                let e = v - r;
-                let (l, g) = match self.config.critic.loss {
-                    ValueLoss::Mse => (0.5 * e * e, e),
-                    // PyTorch's smooth_l1_loss with beta = huber_delta.
-                    ValueLoss::Huber => {
-                        if e.abs() < delta {
-                            (0.5 * e * e / delta, e / delta)
-                        } else {
-                            (e.abs() - 0.5 * delta, e.signum())
-                        }
-                    }
-                };
+                let (l, g) = value_loss(self.config.critic.loss, delta, v, r);
                 loss += l;
                 (g * inv_b * weight) as f32
             })
@@ -606,6 +595,25 @@ impl Agent {
         net.zero_grads();
         net.backward(&mut self.critic_cache, &d).map_err(nn_err)?;
         Ok(loss * inv_b)
+    }
+}
+
+/// The critic's per-sample loss ℓ(e) at e = value − target, and dℓ/d(value).
+///
+/// MSE is ½e² (Algorithm 1's (V − R̂)² up to the factor the learning rate absorbs); Huber is PyTorch's
+/// `smooth_l1_loss` with `beta = huber_delta`: ½e²/δ for |e| < δ, |e| − ½δ beyond (both branches and
+/// their derivatives agree at |e| = δ).
+pub fn value_loss(loss: ValueLoss, huber_delta: f64, value: f64, target: f64) -> (f64, f64) {
+    let e = value - target;
+    match loss {
+        ValueLoss::Mse => (0.5 * e * e, e),
+        ValueLoss::Huber => {
+            if e.abs() < huber_delta {
+                (0.5 * e * e / huber_delta, e / huber_delta)
+            } else {
+                (e.abs() - 0.5 * huber_delta, e.signum())
+            }
+        }
     }
 }
 
