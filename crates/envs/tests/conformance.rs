@@ -4,13 +4,18 @@
 //! MuJoCo 2.2.2) and compares step by step.
 //!
 //! Replay: `set_state(qpos, qvel)` from the recorded post-reset state, then
-//! each recorded action. Tolerance: |ours − gym| ≤ 1e-6·max(1, |gym|) for the
-//! reset observation, every step's observation, reward and numeric info
-//! entries; `terminated` must match exactly. Set `ENVS_GOLDEN_DIR` to replay
-//! traces from another directory. Run with `--nocapture` to see the largest
-//! deviation per file: observations agree to ~1e-12 or better, rewards to
-//! ~1e-7 at worst, because Gymnasium sums the squared float32 action in
-//! float32 for the control costs while this crate sums in float64.
+//! each recorded action. Deviations are scaled, |ours − gym| / max(1, |gym|),
+//! and bounded per task ([`tolerance`]) for the reset observation, every
+//! step's observation, reward and numeric info entries; `terminated` must
+//! match exactly. Set `ENVS_GOLDEN_DIR` to replay traces from another
+//! directory. Run with `--nocapture` to see the largest deviation per file.
+//!
+//! The bounds sit a few times above what the two traces per task achieve
+//! (measured on this project's machine, MuJoCo 2.2.2), not at a round 1e-6:
+//! an observation that went through f32 somewhere would deviate by up to
+//! 2⁻²⁴ ≈ 6e-8 and must fail. Rewards are looser on Reacher and Ant because
+//! Gymnasium sums the squared float32 action in float32 for the control cost
+//! while this crate sums in float64 (~1e-7 at worst).
 #![cfg(feature = "mujoco")]
 
 use std::path::{Path, PathBuf};
@@ -19,7 +24,24 @@ use envs::mujoco::MujocoEnv;
 use envs::{Env, Task};
 use serde::Deserialize;
 
-const REL_TOL: f64 = 1e-6;
+/// Scaled-deviation bounds (observation, reward and info) per task. Largest
+/// deviations measured over seeds 0 and 7: observations swimmer 3.2e-14,
+/// reacher 7.1e-15, hopper 2.3e-14, walker2d 2.7e-13, ant 4.6e-9 (its
+/// contact-force block), humanoid 4.6e-11; rewards and info swimmer 1.9e-11,
+/// reacher 7.4e-8, hopper 3.5e-10, walker2d 8.5e-10, ant 1.5e-7, humanoid
+/// 6.7e-14.
+fn tolerance(task: Task) -> (f64, f64) {
+    match task {
+        Task::Swimmer => (1e-12, 2e-10),
+        Task::Reacher => (1e-12, 1e-6),
+        Task::Hopper => (1e-12, 5e-9),
+        Task::Walker2d => (5e-12, 1e-8),
+        // 4× the measured 4.6e-9: below the f32 round trip's 6e-8.
+        Task::Ant => (2e-8, 1e-6),
+        Task::Humanoid => (2e-10, 1e-12),
+        Task::Pendulum => unreachable!("Pendulum has no golden trace"),
+    }
+}
 const MIN_STEPS: usize = 50;
 
 #[derive(Debug, Deserialize)]
@@ -70,11 +92,11 @@ fn deviation(ours: f64, gym: f64) -> f64 {
     (ours - gym).abs() / gym.abs().max(1.0)
 }
 
-fn close(ours: f64, gym: f64) -> bool {
-    deviation(ours, gym) <= REL_TOL
+fn close(ours: f64, gym: f64, tol: f64) -> bool {
+    deviation(ours, gym) <= tol
 }
 
-fn first_mismatch(ours: &[f64], gym: &[f64]) -> Option<String> {
+fn first_mismatch(ours: &[f64], gym: &[f64], tol: f64) -> Option<String> {
     if ours.len() != gym.len() {
         return Some(format!(
             "length {} vs gymnasium's {}",
@@ -85,7 +107,7 @@ fn first_mismatch(ours: &[f64], gym: &[f64]) -> Option<String> {
     ours.iter()
         .zip(gym)
         .enumerate()
-        .find(|(_, (a, b))| !close(**a, **b))
+        .find(|(_, (a, b))| !close(**a, **b, tol))
         .map(|(i, (a, b))| format!("index {i}: ours {a:e}, gymnasium {b:e}"))
 }
 
@@ -107,15 +129,18 @@ fn replay(path: &Path, task: Task) -> (usize, usize) {
         "{name}: one step per action"
     );
 
+    let (obs_tol, reward_tol) = tolerance(task);
     let mut env = MujocoEnv::new(task).unwrap_or_else(|e| panic!("creating {task}: {e}"));
     let reset_obs = env
         .set_state(&golden.qpos, &golden.qvel)
         .expect("set_state");
-    if let Some(m) = first_mismatch(reset_obs, &golden.reset_obs) {
+    if let Some(m) = first_mismatch(reset_obs, &golden.reset_obs, obs_tol) {
         panic!("{name}: reset observation differs at {m}");
     }
     let mut with_contacts = 0;
     let mut worst: f64 = 0.0;
+    let mut worst_reward: f64 = 0.0;
+    let mut worst_info: f64 = 0.0;
     for (t, (action, expected)) in golden.actions.iter().zip(&golden.steps).enumerate() {
         let step = env
             .step(action)
@@ -124,11 +149,11 @@ fn replay(path: &Path, task: Task) -> (usize, usize) {
             step.info.unstable.is_none(),
             "{name}: step {t} flagged unstable"
         );
-        if let Some(m) = first_mismatch(step.obs, &expected.obs) {
+        if let Some(m) = first_mismatch(step.obs, &expected.obs, obs_tol) {
             panic!("{name}: step {t}: observation differs at {m}");
         }
         assert!(
-            close(step.reward, expected.reward),
+            close(step.reward, expected.reward, reward_tol),
             "{name}: step {t}: reward ours {:e}, gymnasium {:e}",
             step.reward,
             expected.reward
@@ -144,7 +169,7 @@ fn replay(path: &Path, task: Task) -> (usize, usize) {
                 .get(key)
                 .unwrap_or_else(|| panic!("{name}: step {t}: info entry {key:?} missing"));
             assert!(
-                close(ours, value),
+                close(ours, value, reward_tol),
                 "{name}: step {t}: info {key}: ours {ours:e}, gymnasium {value:e}"
             );
         }
@@ -156,7 +181,10 @@ fn replay(path: &Path, task: Task) -> (usize, usize) {
         for (a, b) in step.obs.iter().zip(&expected.obs) {
             worst = worst.max(deviation(*a, *b));
         }
-        worst = worst.max(deviation(step.reward, expected.reward));
+        worst_reward = worst_reward.max(deviation(step.reward, expected.reward));
+        for (key, &value) in &expected.info {
+            worst_info = worst_info.max(deviation(step.info.extras.get(key).unwrap(), value));
+        }
         if expected.ncon > 0 {
             with_contacts += 1;
             assert!(
@@ -166,7 +194,7 @@ fn replay(path: &Path, task: Task) -> (usize, usize) {
         }
     }
     eprintln!(
-        "{name}: {} steps, {with_contacts} with contacts, largest scaled deviation {worst:.1e}",
+        "{name}: {} steps, {with_contacts} with contacts, largest scaled deviation obs {worst:.1e} reward {worst_reward:.1e} info {worst_info:.1e}",
         golden.steps.len()
     );
     (golden.steps.len(), with_contacts)
