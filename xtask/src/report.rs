@@ -506,3 +506,5 @@ fn report_markdown(
 mod e2e_tests;
 #[cfg(test)]
 mod records_tests;
+#[cfg(test)]
+mod pinned_tests;
