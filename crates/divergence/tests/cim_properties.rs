@@ -24,20 +24,55 @@ fn kernel(which: usize, width: f64) -> Box<dyn Kernel> {
     }
 }
 
-fn vec_pair() -> impl Strategy<Value = (Vec<f64>, Vec<f64>)> {
-    (1usize..16).prop_flat_map(|n| {
-        (
-            prop::collection::vec(-3.0..3.0f64, n),
-            prop::collection::vec(-3.0..3.0f64, n),
-        )
+/// Vectors in [−3, 3]ⁿ, n ∈ 1..16.
+fn wide(n: usize) -> impl Strategy<Value = Vec<f64>> {
+    prop::collection::vec(-3.0..3.0f64, n)
+}
+
+/// `x + 10^e·u`, u ∈ [−1, 1]ⁿ, e ∈ [−7, −1]: ‖Δ‖²/σ² from ~1e-16 to ~1, where PPO-CIM lives (a
+/// policy step moves θ or (μ, σ) by far less than the kernel width). Uniform pairs in [−3, 3]ⁿ almost
+/// never land there.
+fn near(x: Vec<f64>) -> impl Strategy<Value = Vec<f64>> {
+    let n = x.len();
+    (-7.0..-1.0f64, prop::collection::vec(-1.0..1.0f64, n)).prop_map(move |(e, u)| {
+        let s = 10f64.powf(e);
+        x.iter().zip(&u).map(|(a, d)| a + s * d).collect()
     })
 }
 
+/// Half the cases far apart, half in the small-distance region.
+fn vec_pair() -> impl Strategy<Value = (Vec<f64>, Vec<f64>)> {
+    (1usize..16).prop_flat_map(|n| {
+        prop_oneof![
+            (wide(n), wide(n)),
+            wide(n).prop_flat_map(|x| (Just(x.clone()), near(x))),
+        ]
+    })
+}
+
+/// Like [`vec_pair`]; in the near half all three points lie close together.
 fn vec_triple() -> impl Strategy<Value = (Vec<f64>, Vec<f64>, Vec<f64>)> {
     (1usize..16).prop_flat_map(|n| {
-        let v = || prop::collection::vec(-3.0..3.0f64, n);
-        (v(), v(), v())
+        prop_oneof![
+            (wide(n), wide(n), wide(n)),
+            wide(n).prop_flat_map(|x| (Just(x.clone()), near(x.clone()), near(x))),
+        ]
     })
+}
+
+/// The Laplacian kernel has a kink at distance 0, so its gradients are checked away from it.
+const LAPLACIAN: usize = 2;
+
+/// `|analytic − fd| ≤ 1e-6·|analytic| + 1e-7·‖g‖∞ + 1e-15·|f|/h`: relative to the gradient's own
+/// scale, so it binds in the small-distance region where the gradient is ~1e-7 and the fixed 1e-9
+/// floor of [`assert_grad_close`] would accept anything; the last term is the central difference's
+/// rounding, a few ε·|f|/h.
+fn assert_grad_scaled(analytic: f64, fd: f64, g_inf: f64, f: f64, what: &str) {
+    let tol = 1e-6 * analytic.abs() + 1e-7 * g_inf + 1e-15 * f.abs() / FD_STEP;
+    assert!(
+        (analytic - fd).abs() <= tol,
+        "{what}: analytic {analytic} vs central difference {fd} (tol {tol}, ‖g‖∞ {g_inf}, f = {f})"
+    );
 }
 
 proptest! {
@@ -87,18 +122,34 @@ proptest! {
         prop_assert!(close(k.cim_squared_at(d), direct, 1e-10, 1e-14 * k.value_at_zero()));
     }
 
+    /// In the small-distance region the cancellation-free κ(0) − κ(d) must stay accurate *relative to
+    /// itself*: the reference is −∫₀ᵈ κ′(s) ds by Simpson's rule (64 intervals; κ′ is smooth on [0, d]
+    /// for d ≤ 1e-2·σ², so the rule's error is ~d⁵κ⁽⁵⁾, far below 1e-12 relative). A naive
+    /// κ(0) − κ(d) loses ~16 + log₁₀(d/σ²) digits here and fails. The Laplacian (κ′ ∝ 1/√d at 0) is
+    /// excluded.
+    #[test]
+    fn cim_squared_at_small_distances_is_accurate(which in 0usize..9, width in 0.2..5.0f64, e in -14.0..-2.0f64) {
+        prop_assume!(which != LAPLACIAN);
+        let k = kernel(which, width);
+        let d = 10f64.powf(e) * width * width;
+        let reference = -simpson(|s| k.derivative(s), 0.0, d, 64);
+        prop_assert!(close(k.cim_squared_at(d), reference, 1e-10, 0.0), "κ(0) − κ({}) = {} vs {}", d, k.cim_squared_at(d), reference);
+    }
+
     /// ∂CIM²/∂x = central differences (whole-vector), all kernels and Taylor
     /// orders; the Laplacian's kink at x = y is kept a step away.
     #[test]
     fn cim_squared_gradient_matches_finite_differences(which in 0usize..9, width in 0.2..5.0f64, (x, y) in vec_pair()) {
         let k = kernel(which, width);
-        prop_assume!(squared_distance(&x, &y).unwrap() > 1e-4);
+        prop_assume!(which != LAPLACIAN || squared_distance(&x, &y).unwrap() > 1e-4);
         let mut g = vec![0.0; x.len()];
         let f = cim_squared_grad(&*k, &x, &y, &mut g).unwrap();
         prop_assert_eq!(f, cim_squared(&*k, &x, &y).unwrap());
+        let g_inf = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for i in 0..x.len() {
             let fd = central_difference(|v| { let mut z = x.clone(); z[i] = v; cim_squared(&*k, &z, &y).unwrap() }, x[i], FD_STEP);
             assert_grad_close(g[i], fd, f, "∂CIM²/∂x");
+            assert_grad_scaled(g[i], fd, g_inf, f, "∂CIM²/∂x");
         }
     }
 
@@ -107,13 +158,15 @@ proptest! {
     #[test]
     fn cim_squared_elementwise_gradient_matches_finite_differences(which in 0usize..9, width in 0.2..5.0f64, (x, y) in vec_pair()) {
         let k = kernel(which, width);
-        prop_assume!(x.iter().zip(&y).all(|(a, b)| (a - b).abs() > 1e-3));
+        prop_assume!(which != LAPLACIAN || x.iter().zip(&y).all(|(a, b)| (a - b).abs() > 1e-3));
         let mut g = vec![0.0; x.len()];
         let f = cim_squared_elementwise_grad(&*k, &x, &y, &mut g).unwrap();
         prop_assert!(close(f, cim_squared_elementwise(&*k, &x, &y).unwrap(), 1e-15, 0.0));
+        let g_inf = g.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         for i in 0..x.len() {
             let fd = central_difference(|v| { let mut z = x.clone(); z[i] = v; cim_squared_elementwise(&*k, &z, &y).unwrap() }, x[i], FD_STEP);
             assert_grad_close(g[i], fd, f, "∂CIM²_elementwise/∂x");
+            assert_grad_scaled(g[i], fd, g_inf, f, "∂CIM²_elementwise/∂x");
         }
     }
 

@@ -335,12 +335,27 @@ fn fast_tanh_is_accurate() {
     fast_tanh(&mut special);
     assert!(special[0].is_nan());
     assert_eq!(&special[1..], &[1.0, -1.0]);
-    // The scalar path (`Activation::apply`) is the same function.
-    for &x in &xs[..1000] {
-        let mut v = [x];
-        fast_tanh(&mut v);
-        assert_eq!(Activation::Tanh.apply(x).to_bits(), v[0].to_bits());
+    // The single-observation path (`Activation::apply`, used by `forward_single`) against the same
+    // independent reference, f64 tanh, with the same bounds: today it shares the block path's code, so
+    // comparing the two would only compare the function with itself.
+    for &x in &xs {
+        let y = Activation::Tanh.apply(x);
+        let exact = (x as f64).tanh();
+        let ulp = if exact == 0.0 {
+            f64::MIN_POSITIVE
+        } else {
+            ((exact as f32).abs().next_up() - (exact as f32).abs()) as f64
+        };
+        let err = (y as f64 - exact).abs();
+        assert!(
+            err <= 1e-7 && err <= 2.5 * ulp,
+            "Activation::Tanh.apply({x}) = {y}, tanh = {exact}"
+        );
+        assert_eq!(y.is_sign_negative(), x.is_sign_negative(), "sign at {x}");
     }
+    assert!(Activation::Tanh.apply(f32::NAN).is_nan());
+    assert_eq!(Activation::Tanh.apply(f32::INFINITY), 1.0);
+    assert_eq!(Activation::Tanh.apply(f32::NEG_INFINITY), -1.0);
 }
 
 /// One network, two threads, each with its own cache and gradient buffer (`forward` and `backward_into` take `&self`).
