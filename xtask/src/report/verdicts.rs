@@ -939,6 +939,25 @@ mod tests {
     }
 
     #[test]
+    fn combine_lets_not_testable_then_contradicted_then_not_supported_win() {
+        // No claim passes NotTestable to `combine` today (missing cells return early), which left its
+        // arm untested (cargo-mutants: deleting it survived); the fold's precedence is its contract.
+        use Verdict::*;
+        assert_eq!(Verdict::combine([]), Supported);
+        assert_eq!(Verdict::combine([NotTestable]), NotTestable);
+        assert_eq!(
+            Verdict::combine([Supported, NotTestable, Contradicted]),
+            NotTestable
+        );
+        assert_eq!(
+            Verdict::combine([Supported, NotSupported, Contradicted]),
+            Contradicted
+        );
+        assert_eq!(Verdict::combine([NotSupported, Supported]), NotSupported);
+        assert_eq!(Verdict::combine([Supported, Supported]), Supported);
+    }
+
+    #[test]
     fn markdown_names_each_outcome() {
         let claims: Vec<Claim> = [
             Verdict::Supported,
