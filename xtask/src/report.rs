@@ -505,6 +505,6 @@ fn report_markdown(
 #[cfg(test)]
 mod e2e_tests;
 #[cfg(test)]
-mod records_tests;
-#[cfg(test)]
 mod pinned_tests;
+#[cfg(test)]
+mod records_tests;

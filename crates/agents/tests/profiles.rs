@@ -18,8 +18,13 @@ const ALGOS: [Algo; 5] = [
 
 #[test]
 fn paper_profile_has_table_2_and_section_4() {
-    for algo in ALGOS {
-        let c = profile::paper("hopper", algo, 3);
+    // `paper-filled` keeps everything the paper prints (profile.rs), so it must pass the same rows.
+    for (name, c) in ALGOS.iter().flat_map(|&algo| {
+        [
+            ("paper", profile::paper("hopper", algo, 3)),
+            ("paper-filled", profile::paper_filled("hopper", algo, 3)),
+        ]
+    }) {
         // Table 2, row by row.
         assert_eq!(c.kl.d_targ, 0.1, "PPO-KL d_targ");
         assert_eq!(c.kl.beta_init, 1.0, "PPO-KL β");
@@ -47,7 +52,7 @@ fn paper_profile_has_table_2_and_section_4() {
         // Algorithm 1: (V − R̂)² critic loss; the tutorial layout's full-batch steps (an inference).
         assert_eq!(c.critic.loss, ValueLoss::Mse);
         assert_eq!(c.update.minibatch_size, 0);
-        assert_eq!((c.profile.as_str(), c.seed), ("paper", 3));
+        assert_eq!((c.profile.as_str(), c.seed), (name, 3));
     }
 }
 
