@@ -553,7 +553,7 @@ fn critic_loss_gradient_through_a_tanh_output_critic_matches_finite_differences(
         let analytic: Vec<f64> = critic.net().grads().iter().map(|&g| f64::from(g)).collect();
         let g_inf = analytic.iter().fold(0.0f64, |m, g| m.max(g.abs()));
         assert!(g_inf > 1e-3, "vacuous gradient");
-        for j in 0..analytic.len() {
+        for (j, &an) in analytic.iter().enumerate() {
             let theta = critic.net().params()[j];
             let (mut plus, mut minus) = (critic.clone(), critic.clone());
             plus.net_mut().params_mut()[j] = theta + 1e-2;
@@ -561,9 +561,8 @@ fn critic_loss_gradient_through_a_tanh_output_critic_matches_finite_differences(
             let step = f64::from(plus.net().params()[j]) - f64::from(minus.net().params()[j]);
             let fd = (total(&plus).0 - total(&minus).0) / step;
             assert!(
-                (fd - analytic[j]).abs() <= 2e-3 * g_inf + 1e-4,
-                "tanh {tanh_output} {loss:?} parameter {j}: fd {fd} vs analytic {}",
-                analytic[j]
+                (fd - an).abs() <= 2e-3 * g_inf + 1e-4,
+                "tanh {tanh_output} {loss:?} parameter {j}: fd {fd} vs analytic {an}"
             );
         }
     }

@@ -67,10 +67,12 @@ fn run(task: &str, algo: &str, seed: u64, mean: f64) -> Run {
             mean,
             std: 1.0,
             returns: Vec::new(),
+            saturated: None,
+            other_mode: None,
         }),
         config: BTreeMap::new(),
-        episodes: None,
-        metrics: None,
+        binned: Default::default(),
+        record: None,
     }
 }
 

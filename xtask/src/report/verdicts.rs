@@ -642,10 +642,12 @@ mod tests {
                             mean,
                             std,
                             returns: Vec::new(),
+                            saturated: None,
+                            other_mode: None,
                         }),
                         config: BTreeMap::new(),
-                        episodes: None,
-                        metrics: None,
+                        binned: Default::default(),
+                        record: None,
                     });
                 }
             }
