@@ -1,5 +1,7 @@
 //! Batched, allocation-free KL and elementwise-CIM kernels for the agents'
-//! hot loops (B states × n action dimensions, row-major).
+//! hot loops (B states × n action dimensions, row-major): PPO-KL's penalty
+//! below, PPO-CIM's output-space penalty in [`cim_outputs_grad_accumulate`]
+//! and [`cim_outputs`].
 //!
 //! PPO-KL needs, per state, `KL(old‖new)` and/or `KL(new‖old)` and the
 //! gradient with respect to the **new** policy's mean and log-std:
@@ -11,8 +13,9 @@
 //! Every function checks buffer lengths once (O(1)) and returns
 //! [`Error`] on mismatch; it never allocates and never panics.
 //! Entries are not checked for finiteness (that would cost a pass over the
-//! data): NaN or ±∞ inputs propagate to the outputs. Gradient buffers are
-//! overwritten, not accumulated into.
+//! data): NaN or ±∞ inputs propagate to the outputs. The KL functions
+//! overwrite their gradient buffers; [`cim_outputs_grad_accumulate`] adds
+//! into them (a penalty's gradient joins the surrogate's).
 //!
 //! Per-element formulas (`Δ = μp − μq`, `w = 1/σq² = e^{−2 ln σq}`,
 //! `r = σp²/σq² = e^{2(ln σp − ln σq)}`):
@@ -21,6 +24,7 @@
 //! `∂/∂μp = Δw`, `∂/∂μq = −Δw`, `∂/∂ln σp = r − 1`, `∂/∂ln σq = 1 − r − Δ²w`.
 
 use crate::cim::check_pair;
+use crate::error::check_len;
 use crate::fastexp::{exp, exp_bregman, fmadd};
 use crate::{Error, Kernel};
 
@@ -101,7 +105,8 @@ impl<'a> DiagBatch<'a> {
 }
 
 /// Output buffers for the gradient with respect to one argument's mean and
-/// log-std, each `B × n` row-major; overwritten by the batch functions.
+/// log-std, each `B × n` row-major: overwritten by the KL functions, added into
+/// by [`cim_outputs_grad_accumulate`].
 ///
 /// ```
 /// use divergence::batch::DiagGradOut;
@@ -119,8 +124,8 @@ pub struct DiagGradOut<'a> {
 
 impl DiagGradOut<'_> {
     fn check(&self, len: usize) -> Result<(), Error> {
-        check_out("grad.mean", len, self.mean.len())?;
-        check_out("grad.log_std", len, self.log_std.len())
+        check_len("grad.mean", len, self.mean.len())?;
+        check_len("grad.log_std", len, self.log_std.len())
     }
 }
 
@@ -288,8 +293,8 @@ pub fn cim_elementwise_batch<K: Kernel + ?Sized>(
 ) -> Result<(), Error> {
     check_rows("x", x.len(), width)?;
     check_pair(x, y)?;
-    check_out("cim_out", x.len() / width, cim_out.len())?;
-    check_out("grad_x", x.len(), grad_x.len())?;
+    check_len("cim_out", x.len() / width, cim_out.len())?;
+    check_len("grad_x", x.len(), grad_x.len())?;
     let inv_w = 1.0 / width as f64;
     for (((xr, yr), gr), c) in x
         .chunks_exact(width)
@@ -313,6 +318,106 @@ pub fn cim_elementwise_batch<K: Kernel + ?Sized>(
     Ok(())
 }
 
+/// Element-wise CIM² on the outputs `x = (μ, σ)` of a batch of diagonal Gaussians (PPO-CIM's output-space
+/// penalty, the released code's form) against the old outputs, and `weight ×` its gradient **added** into
+/// `grad_new` with respect to the new policy's mean and **log**-std. With `N = B·n` and per element
+/// `δμ = μ − μ_old`, `δσ = σ − σ_old` (`σ = e^{ln σ}`):
+///
+/// `CIM² = (1/(2N)) Σ_i [κ(0) − κ(δμ_i²) + κ(0) − κ(δσ_i²)]`,
+/// `∂/∂μ_i = −(2/(2N)) κ'(δμ_i²) δμ_i`, `∂/∂ln σ_i = −(2/(2N)) κ'(δσ_i²) δσ_i · σ_i`,
+///
+/// which is [`cim_squared_elementwise`](crate::cim_squared_elementwise) on the concatenated (μ, σ) buffers.
+/// Returns `weight · CIM²`, evaluated as `weight · Σ · 1/(2N)` with the terms summed μ_0, σ_0, μ_1, σ_1, …, the
+/// order of the agents' output-space penalty since its first recorded run, so it may differ from
+/// `weight ·`[`cim_outputs`] in the last bits. Where a δ is 0 its gradient is not added (0 is also a subgradient of the Laplacian kernel,
+/// whose κ' is infinite there). Unlike the KL functions this **accumulates** into `grad_new`, because the
+/// penalty's gradient is added to the surrogate's.
+///
+/// # Errors
+/// [`Error::LengthMismatch`] if `old`'s shape differs from `new`'s (`what = "old.mean"`) or a gradient buffer is
+/// not `B × n` (`what = "grad.mean"` / `"grad.log_std"`).
+///
+/// ```
+/// use divergence::batch::{cim_outputs_grad_accumulate, DiagBatch, DiagGradOut};
+/// use divergence::{cim_squared_elementwise, kernel::Cauchy};
+/// let k = Cauchy::new(1.0)?;
+/// let (mean, log_std) = ([1.0], [0.0]); // σ = 1
+/// let (old_mean, old_log_std) = ([0.0], [0.0]);
+/// let new = DiagBatch::new(1, &mean, &log_std)?;
+/// let old = DiagBatch::new(1, &old_mean, &old_log_std)?;
+/// let (mut gm, mut gs) = ([1.0], [1.0]);
+/// let c = cim_outputs_grad_accumulate(&k, &new, &old, 2.0, DiagGradOut { mean: &mut gm, log_std: &mut gs })?;
+/// assert_eq!(c, 2.0 * cim_squared_elementwise(&k, &[1.0, 1.0], &[0.0, 1.0])?);
+/// assert_eq!((gm[0], gs[0]), (1.5, 1.0)); // 1 + 2·(−(2/2)·(−¼)·1); δσ = 0 adds nothing
+/// # Ok::<(), divergence::Error>(())
+/// ```
+pub fn cim_outputs_grad_accumulate<K: Kernel + ?Sized>(
+    kernel: &K,
+    new: &DiagBatch<'_>,
+    old: &DiagBatch<'_>,
+    weight: f64,
+    grad_new: DiagGradOut<'_>,
+) -> Result<f64, Error> {
+    check_same_shape("old.mean", new, old)?;
+    grad_new.check(new.mean.len())?;
+    let count = new.mean.len();
+    let inv_n = 1.0 / (2 * count) as f64;
+    // The gradient's constant factor, multiplied in the order the recorded results were computed with.
+    let grad_factor = weight * inv_n * 2.0;
+    let mut sum = 0.0;
+    for i in 0..count {
+        let d_mean = new.mean[i] - old.mean[i];
+        let sigma = new.log_std[i].exp();
+        let d_sigma = sigma - old.log_std[i].exp();
+        let d2 = d_mean * d_mean;
+        sum += kernel.cim_squared_at(d2);
+        if d_mean != 0.0 {
+            grad_new.mean[i] += grad_factor * -kernel.derivative(d2) * d_mean;
+        }
+        let d2 = d_sigma * d_sigma;
+        sum += kernel.cim_squared_at(d2);
+        if d_sigma != 0.0 {
+            grad_new.log_std[i] += grad_factor * -kernel.derivative(d2) * d_sigma * sigma;
+        }
+    }
+    Ok(weight * sum * inv_n)
+}
+
+/// The element-wise CIM² of [`cim_outputs_grad_accumulate`] alone, `(1/(2N)) Σ_i [f(δμ_i²) + f(δσ_i²)]` with
+/// `f` = [`Kernel::cim_squared_at`], summed pair by pair and divided by `2N`: the order of the agents'
+/// `cim2_outputs` diagnostic since its first recorded run.
+///
+/// # Errors
+/// [`Error::LengthMismatch`] if `old`'s shape differs from `new`'s (`what = "old.mean"`).
+///
+/// ```
+/// use divergence::batch::{cim_outputs, DiagBatch};
+/// use divergence::{cim_squared_elementwise, kernel::Gaussian};
+/// let k = Gaussian::new(1.0)?;
+/// let log_std = [0.0, 2f64.ln()]; // σ = 1, 2
+/// let new = DiagBatch::new(2, &[0.5, 0.0], &log_std)?;
+/// let old = DiagBatch::new(2, &[0.0, 0.0], &[0.0, 0.0])?;
+/// let c = cim_outputs(&k, &new, &old)?;
+/// let whole = cim_squared_elementwise(&k, &[0.5, 0.0, 1.0, 2.0], &[0.0, 0.0, 1.0, 1.0])?;
+/// assert!((c - whole).abs() < 1e-16);
+/// # Ok::<(), divergence::Error>(())
+/// ```
+pub fn cim_outputs<K: Kernel + ?Sized>(
+    kernel: &K,
+    new: &DiagBatch<'_>,
+    old: &DiagBatch<'_>,
+) -> Result<f64, Error> {
+    check_same_shape("old.mean", new, old)?;
+    let count = new.mean.len();
+    let mut sum = 0.0;
+    for i in 0..count {
+        let d_mean = new.mean[i] - old.mean[i];
+        let d_sigma = new.log_std[i].exp() - old.log_std[i].exp();
+        sum += kernel.cim_squared_at(d_mean * d_mean) + kernel.cim_squared_at(d_sigma * d_sigma);
+    }
+    Ok(sum / (2 * count) as f64)
+}
+
 fn check_rows(what: &'static str, len: usize, width: usize) -> Result<(), Error> {
     if width == 0 || len == 0 || !len.is_multiple_of(width) {
         Err(Error::NotRowMultiple { what, len, width })
@@ -321,27 +426,21 @@ fn check_rows(what: &'static str, len: usize, width: usize) -> Result<(), Error>
     }
 }
 
-fn check_out(what: &'static str, expected: usize, found: usize) -> Result<(), Error> {
-    if expected == found {
-        Ok(())
-    } else {
-        Err(Error::LengthMismatch {
-            what,
-            expected,
-            found,
-        })
-    }
+fn check_batch(p: &DiagBatch<'_>, q: &DiagBatch<'_>, kl_out: &[f64]) -> Result<(), Error> {
+    check_same_shape("q.mean", p, q)?;
+    check_len("kl_out", p.batch_size(), kl_out.len())
 }
 
-fn check_batch(p: &DiagBatch<'_>, q: &DiagBatch<'_>, kl_out: &[f64]) -> Result<(), Error> {
+/// `Ok` if `q` has `p`'s row width and length, else [`Error::LengthMismatch`] naming `q`'s buffer as `what`.
+fn check_same_shape(what: &'static str, p: &DiagBatch<'_>, q: &DiagBatch<'_>) -> Result<(), Error> {
     if q.n_actions != p.n_actions || q.mean.len() != p.mean.len() {
         return Err(Error::LengthMismatch {
-            what: "q.mean",
+            what,
             expected: p.mean.len(),
             found: q.mean.len(),
         });
     }
-    check_out("kl_out", p.batch_size(), kl_out.len())
+    Ok(())
 }
 
 /// Elements per block: the block's per-element KL terms live in a stack

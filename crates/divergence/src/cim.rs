@@ -11,6 +11,7 @@
 //! (`f64` and `f32`): networks store f32 parameters, and the CIM of two f32
 //! buffers is accumulated in f64 without copying them.
 
+use crate::error::check_len;
 use crate::{Error, Kernel};
 
 mod sealed {
@@ -27,12 +28,16 @@ mod sealed {
 /// use divergence::Real;
 /// assert_eq!(0.1f32.to_f64(), f64::from(0.1f32));
 /// assert_eq!(f32::from_f64(0.5), 0.5f32);
+/// assert_eq!(1.0f32.add_narrowed(0.25), 1.25f32);
 /// ```
 pub trait Real: Copy + sealed::Sealed {
     /// Widen to f64 (exact).
     fn to_f64(self) -> f64;
     /// Round from f64.
     fn from_f64(value: f64) -> Self;
+    /// `self + Self::from_f64(value)` in the element type's own arithmetic: for f32 the addend is rounded to f32
+    /// and the f32 sum rounded again (what [`cim_squared_grad_accumulate_parts`] does to a gradient buffer).
+    fn add_narrowed(self, value: f64) -> Self;
 }
 
 impl Real for f64 {
@@ -43,6 +48,10 @@ impl Real for f64 {
     #[inline(always)]
     fn from_f64(value: f64) -> Self {
         value
+    }
+    #[inline(always)]
+    fn add_narrowed(self, value: f64) -> Self {
+        self + value
     }
 }
 
@@ -55,6 +64,10 @@ impl Real for f32 {
     fn from_f64(value: f64) -> Self {
         value as f32
     }
+    #[inline(always)]
+    fn add_narrowed(self, value: f64) -> Self {
+        self + value as f32
+    }
 }
 
 /// Checks `y` against `x`: same length, non-empty.
@@ -62,25 +75,7 @@ pub(crate) fn check_pair<T>(x: &[T], y: &[T]) -> Result<(), Error> {
     if x.is_empty() {
         return Err(Error::Empty { what: "x" });
     }
-    if y.len() != x.len() {
-        return Err(Error::LengthMismatch {
-            what: "y",
-            expected: x.len(),
-            found: y.len(),
-        });
-    }
-    Ok(())
-}
-
-fn check_grad<T>(n: usize, grad: &[T]) -> Result<(), Error> {
-    if grad.len() != n {
-        return Err(Error::LengthMismatch {
-            what: "grad_x",
-            expected: n,
-            found: grad.len(),
-        });
-    }
-    Ok(())
+    check_len("y", x.len(), y.len())
 }
 
 /// `‖x − y‖²`, accumulated in f64 with eight independent partial sums (which
@@ -202,7 +197,7 @@ pub fn cim_squared_grad<K: Kernel + ?Sized, T: Real>(
     grad_x: &mut [T],
 ) -> Result<f64, Error> {
     check_pair(x, y)?;
-    check_grad(x.len(), grad_x)?;
+    check_len("grad_x", x.len(), grad_x.len())?;
     let d = sum_sq_diff(x, y);
     let scale = grad_scale(kernel, d);
     for ((g, a), b) in grad_x.iter_mut().zip(x).zip(y) {
@@ -235,13 +230,101 @@ pub fn cim_squared_grad_accumulate<K: Kernel + ?Sized, T: Real>(
     grad_x: &mut [T],
 ) -> Result<f64, Error> {
     check_pair(x, y)?;
-    check_grad(x.len(), grad_x)?;
+    check_len("grad_x", x.len(), grad_x.len())?;
     let d = sum_sq_diff(x, y);
     let scale = weight * grad_scale(kernel, d);
     for ((g, a), b) in grad_x.iter_mut().zip(x).zip(y) {
         *g = T::from_f64(g.to_f64() + scale * (a.to_f64() - b.to_f64()));
     }
     Ok(kernel.cim_squared_at(d))
+}
+
+/// `‖x − y‖²` of two vectors each stored as consecutive slices ("parts", e.g. a network's weights and a separate
+/// log-std vector), without concatenating them: the parts' [`squared_distance`]s summed in part order. Empty parts
+/// are allowed (they add nothing) as long as the whole vector is not empty.
+///
+/// # Errors
+/// [`Error::LengthMismatch`] when `y` has another number of parts (`what = "y (number of parts)"`) or a part of
+/// another length (`what = "y (a part)"`); [`Error::Empty`] (`what = "x"`) when every part is empty.
+///
+/// ```
+/// use divergence::{squared_distance, squared_distance_parts};
+/// let (x, y) = ([1.0f32, 2.0, 3.0], [0.0f32, 0.0, 1.0]);
+/// let parts = squared_distance_parts(&[&x[..2], &x[2..]], &[&y[..2], &y[2..]])?;
+/// assert_eq!(parts, squared_distance(&x, &y)?);
+/// # Ok::<(), divergence::Error>(())
+/// ```
+pub fn squared_distance_parts<T: Real>(x: &[&[T]], y: &[&[T]]) -> Result<f64, Error> {
+    check_parts(x, y)?;
+    Ok(sum_sq_diff_parts(x, y))
+}
+
+/// Whole-vector CIM² of two vectors stored as parts (see [`squared_distance_parts`]), and
+/// `grad_x += weight · ∂CIM²/∂x` part by part, with `∂CIM²/∂x = −2 κ'(‖x − y‖²) (x − y)` as in
+/// [`cim_squared_grad`]. Returns the unweighted CIM².
+///
+/// Unlike [`cim_squared_grad_accumulate`], which adds in f64 and rounds once, each gradient entry here becomes
+/// [`Real::add_narrowed`]`(g, weight · ∂_i)`: for f32 the penalty's gradient is rounded to f32 before the f32
+/// addition. That is the arithmetic the agents' PPO-CIM parameter-space penalty has always used, kept so that its
+/// results stay the same to the bit whatever the buffer holds. Where `x = y` (`‖x − y‖² = 0`; also for a NaN
+/// distance, whose CIM² is NaN) `grad_x` is left untouched.
+///
+/// # Errors
+/// As [`squared_distance_parts`], plus [`Error::LengthMismatch`] when `grad_x` has another number of parts
+/// (`what = "grad_x (number of parts)"`) or a part of another length (`what = "grad_x (a part)"`).
+///
+/// ```
+/// use divergence::{cim_squared_grad, cim_squared_grad_accumulate_parts, kernel::Gaussian};
+/// let k = Gaussian::new(1.0)?;
+/// let (x, y) = ([1.0f32, 0.5, -1.0], [0.0f32, 0.0, 0.0]);
+/// let (mut g0, mut g1) = ([0.0f32; 2], [0.0f32; 1]);
+/// let c = cim_squared_grad_accumulate_parts(&k, &[&x[..2], &x[2..]], &[&y[..2], &y[2..]], 1.0, &mut [&mut g0, &mut g1])?;
+/// let mut whole = [0.0f32; 3];
+/// assert_eq!(c, cim_squared_grad(&k, &x, &y, &mut whole)?);
+/// assert_eq!([g0[0], g0[1], g1[0]], whole);
+/// # Ok::<(), divergence::Error>(())
+/// ```
+pub fn cim_squared_grad_accumulate_parts<K: Kernel + ?Sized, T: Real>(
+    kernel: &K,
+    x: &[&[T]],
+    y: &[&[T]],
+    weight: f64,
+    grad_x: &mut [&mut [T]],
+) -> Result<f64, Error> {
+    check_parts(x, y)?;
+    check_len("grad_x (number of parts)", x.len(), grad_x.len())?;
+    for (part, grad) in x.iter().zip(grad_x.iter()) {
+        check_len("grad_x (a part)", part.len(), grad.len())?;
+    }
+    let d = sum_sq_diff_parts(x, y);
+    if d > 0.0 {
+        let scale = weight * grad_scale(kernel, d);
+        for ((grad, xp), yp) in grad_x.iter_mut().zip(x).zip(y) {
+            for ((g, a), b) in grad.iter_mut().zip(xp.iter()).zip(yp.iter()) {
+                *g = g.add_narrowed(scale * (a.to_f64() - b.to_f64()));
+            }
+        }
+    }
+    Ok(kernel.cim_squared_at(d))
+}
+
+fn check_parts<T>(x: &[&[T]], y: &[&[T]]) -> Result<(), Error> {
+    check_len("y (number of parts)", x.len(), y.len())?;
+    for (a, b) in x.iter().zip(y) {
+        check_len("y (a part)", a.len(), b.len())?;
+    }
+    if x.iter().all(|part| part.is_empty()) {
+        return Err(Error::Empty { what: "x" });
+    }
+    Ok(())
+}
+
+fn sum_sq_diff_parts<T: Real>(x: &[&[T]], y: &[&[T]]) -> f64 {
+    let mut d = 0.0;
+    for (a, b) in x.iter().zip(y) {
+        d += sum_sq_diff(a, b);
+    }
+    d
 }
 
 /// `−2κ'(d)`, with the `d = 0` case (where `x − y = 0` and a Laplacian's κ'
@@ -313,7 +396,7 @@ pub fn cim_squared_elementwise_grad<K: Kernel + ?Sized, T: Real>(
     grad_x: &mut [T],
 ) -> Result<f64, Error> {
     check_pair(x, y)?;
-    check_grad(x.len(), grad_x)?;
+    check_len("grad_x", x.len(), grad_x.len())?;
     let inv_n = 1.0 / x.len() as f64;
     let mut acc = 0.0;
     for ((g, a), b) in grad_x.iter_mut().zip(x).zip(y) {

@@ -136,3 +136,17 @@ pub enum Error {
         value: f64,
     },
 }
+
+/// `Ok` if input `what` has the `expected` length, else [`Error::LengthMismatch`] naming it: the crate's one
+/// length check.
+pub(crate) fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), Error> {
+    if expected == found {
+        Ok(())
+    } else {
+        Err(Error::LengthMismatch {
+            what,
+            expected,
+            found,
+        })
+    }
+}

@@ -9,6 +9,8 @@
 //! flushed to 0 (they are below 3.3e-308). NaN propagates. Measured accuracy
 //! against `f64::exp`: see the unit test (≤ 2 ulp).
 
+use crate::special::INV_FACT;
+
 /// `round(x·log2 e)` via the 1.5·2⁵² trick: adding it leaves the integer in
 /// the low mantissa bits.
 const MAGIC: f64 = 6_755_399_441_055_744.0;
@@ -23,22 +25,6 @@ const MAX_ARG: f64 = 709.782_712_893_384;
 /// Smallest argument not flushed to 0: above it k ≥ −1021, so that 2^{k−1}
 /// is a normal number (ln 2⁻¹⁰²² = −708.396 would be the exact edge).
 const MIN_NORMAL_ARG: f64 = -708.0;
-
-/// 1/m! for m = 2..=13.
-const INV_FACT: [f64; 12] = [
-    1.0 / 2.0,
-    1.0 / 6.0,
-    1.0 / 24.0,
-    1.0 / 120.0,
-    1.0 / 720.0,
-    1.0 / 5040.0,
-    1.0 / 40320.0,
-    1.0 / 362_880.0,
-    1.0 / 3_628_800.0,
-    1.0 / 39_916_800.0,
-    1.0 / 479_001_600.0,
-    1.0 / 6_227_020_800.0,
-];
 
 /// `a·b + c`, fused when the caller was compiled with FMA (`FMA = true`);
 /// without hardware FMA, `mul_add` would be a slow libm call.

@@ -9,6 +9,7 @@ use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 use crate::Error;
+use crate::error::check_len;
 
 /// `ln(2π)`.
 pub(crate) const LN_2PI: f64 = 1.837_877_066_409_345_5;
@@ -524,18 +525,6 @@ fn check_mean(mean: &[f64]) -> Result<(), Error> {
         return Err(Error::Empty { what: "mean" });
     }
     check_finite("mean", mean)
-}
-
-pub(crate) fn check_len(what: &'static str, expected: usize, found: usize) -> Result<(), Error> {
-    if expected == found {
-        Ok(())
-    } else {
-        Err(Error::LengthMismatch {
-            what,
-            expected,
-            found,
-        })
-    }
 }
 
 fn check_finite(what: &'static str, v: &[f64]) -> Result<(), Error> {

@@ -12,7 +12,8 @@
 //! never negative and is exactly 0 when `p == q`.
 
 use crate::Error;
-use crate::gaussian::{DiagGaussian, Gaussian, check_len};
+use crate::error::check_len;
+use crate::gaussian::{DiagGaussian, Gaussian};
 use crate::special::{exp_m1_minus_x, sinh_minus_x};
 
 /// The two parts of the KL asymmetry `ΔD(p, q) = KL(p‖q) − KL(q‖p) = C + M`

@@ -17,10 +17,16 @@
 //! - **Kernels and CIM**: the [`Kernel`] trait and the kernels in [`kernel`];
 //!   whole-vector [`cim_squared`], [`cim`], [`cim_squared_grad`],
 //!   [`cim_squared_grad_accumulate`] (Eq. cim2/CIMe, parameter space, O(P),
-//!   `&[f64]` or `&[f32]`) and elementwise [`cim_squared_elementwise`] (the
-//!   released code's form on policy outputs).
+//!   `&[f64]` or `&[f32]`), [`squared_distance_parts`] and
+//!   [`cim_squared_grad_accumulate_parts`] for a parameter vector stored as
+//!   several slices (PPO-CIM's θ-space penalty), and elementwise
+//!   [`cim_squared_elementwise`] (the released code's form on policy outputs;
+//!   on a batch's (μ, σ) with gradients in (μ, log σ):
+//!   [`batch::cim_outputs_grad_accumulate`], [`batch::cim_outputs`]).
 //! - **Taylor**: [`TaylorGaussian`], the order-k approximation of the Gaussian
 //!   CIM² (PPO-CIM-1, PPO-CIM-2), usable wherever a kernel is.
+//! - **The released code as written**: [`released`], its three penalty terms
+//!   as kernels (`cim.form = "as-released"`).
 //! - **The paper as printed**: [`paper`], for side-by-side comparison; the
 //!   project's docs/ERRATA.md says where each printed claim holds and fails,
 //!   and which test shows it.
@@ -48,12 +54,14 @@ mod gaussian;
 pub mod kernel;
 mod kl;
 pub mod paper;
+pub mod released;
 mod special;
 mod taylor;
 
 pub use cim::{
     Real, cim, cim_squared, cim_squared_elementwise, cim_squared_elementwise_grad,
-    cim_squared_grad, cim_squared_grad_accumulate, squared_distance,
+    cim_squared_grad, cim_squared_grad_accumulate, cim_squared_grad_accumulate_parts,
+    squared_distance, squared_distance_parts,
 };
 pub use error::Error;
 pub use gaussian::{DiagGaussian, Gaussian};

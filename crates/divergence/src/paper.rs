@@ -12,7 +12,8 @@
 use nalgebra::{DMatrix, DVector};
 
 use crate::Error;
-use crate::gaussian::{Gaussian, LN_2PI, check_len, forward_substitute};
+use crate::error::check_len;
+use crate::gaussian::{Gaussian, LN_2PI, forward_substitute};
 
 /// `Σ⁻¹ = L⁻ᵀ L⁻¹` from the stored Cholesky factor (the printed formulas use
 /// explicit inverses, so these transcriptions do too).

@@ -21,25 +21,34 @@ pub(crate) fn exp_m1_minus_x(x: f64) -> f64 {
     }
 }
 
+/// 1/√(2π), the standard Gaussian kernel's κ(0) at σ = 1 (the one copy in the crate).
+pub(crate) const INV_SQRT_2PI: f64 = 0.398_942_280_401_432_7;
+
+/// 1/m! for m = 2..=13, shared by the `e^x − 1 − x` series below and the polynomial of `fastexp`.
+pub(crate) const INV_FACT: [f64; 12] = [
+    1.0 / 2.0,
+    1.0 / 6.0,
+    1.0 / 24.0,
+    1.0 / 120.0,
+    1.0 / 720.0,
+    1.0 / 5040.0,
+    1.0 / 40320.0,
+    1.0 / 362_880.0,
+    1.0 / 3_628_800.0,
+    1.0 / 39_916_800.0,
+    1.0 / 479_001_600.0,
+    1.0 / 6_227_020_800.0,
+];
+
 /// Taylor series of `e^x − 1 − x` = Σ_{m≥2} x^m/m!, truncated after x^11
 /// (remainder < x^12/12! ≈ 2e-21 for |x| < 0.1).
 #[inline]
 pub(crate) fn exp_m1_minus_x_series(x: f64) -> f64 {
-    const C: [f64; 10] = [
-        1.0 / 2.0,
-        1.0 / 6.0,
-        1.0 / 24.0,
-        1.0 / 120.0,
-        1.0 / 720.0,
-        1.0 / 5040.0,
-        1.0 / 40320.0,
-        1.0 / 362880.0,
-        1.0 / 3628800.0,
-        1.0 / 39916800.0,
-    ];
-    let mut p = C[9];
-    for &c in C[..9].iter().rev() {
-        p = p * x + c;
+    // 1/2! .. 1/11!: ten coefficients.
+    let c = &INV_FACT[..10];
+    let mut p = c[9];
+    for &coefficient in c[..9].iter().rev() {
+        p = p * x + coefficient;
     }
     p * x * x
 }

@@ -1,10 +1,8 @@
 //! Taylor approximations of the Gaussian CIM² (Eqs. CIM1, CIM2 and beyond).
 
 use crate::kernel::check_positive;
+use crate::special::INV_SQRT_2PI;
 use crate::{Error, Kernel};
-
-/// `1/√(2π)`.
-const INV_SQRT_2PI: f64 = 0.398_942_280_401_432_7;
 
 /// The order-`k` Taylor approximation of the Gaussian-kernel CIM², usable
 /// wherever a [`Kernel`] is.

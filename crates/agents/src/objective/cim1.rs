@@ -5,39 +5,14 @@
 //! the first-order Taylor polynomial of the Gaussian kernel's CIM² (`divergence::TaylorGaussian` of order 1, with the
 //! correct alternating signs and σ powers; errata §3), on θ vs θ_old or element-wise on (μ, σ) outputs, as
 //! `cim.space` says. CIM-1² ≥ CIM² (errata §3 sandwich): a quadratic penalty, the same as an L2 trust region of weight α·κ(0)/(2σ²).
+//! The objective itself is the shared [`CimObjective`](super::cim_penalty::CimObjective).
 //!
 //! `cim.form = "as-released"` uses the released code's term x = δ²/2 alone (no kernel constant).
 
-use super::cim::CimConfig;
-use super::cim_penalty::{CimPenalty, ReleasedKind};
-use super::{Coefficient, Objective, ObjectiveValue, PolicyBatch, PolicyGrads};
+use super::cim_penalty::{CimConfig, KernelDebug, ReleasedKind, taylor_kernel};
 use crate::error::Result;
 
-/// The order-1 Taylor CIM objective.
-#[derive(Debug)]
-pub struct PpoCim1 {
-    penalty: CimPenalty,
-}
-
-impl PpoCim1 {
-    /// From the configuration (`cim.kernel` is ignored: the Taylor forms are of the Gaussian kernel).
-    pub fn new(config: &CimConfig) -> Result<Self> {
-        Ok(Self {
-            penalty: CimPenalty::taylor(config, 1, ReleasedKind::First)?,
-        })
-    }
-}
-
-impl Objective for PpoCim1 {
-    fn loss_and_grad(
-        &mut self,
-        batch: &PolicyBatch<'_>,
-        grads: &mut PolicyGrads<'_>,
-    ) -> Result<ObjectiveValue> {
-        self.penalty.surrogate_minus_penalty(batch, grads)
-    }
-
-    fn coefficient(&self) -> Coefficient {
-        Coefficient::Alpha(self.penalty.alpha())
-    }
+/// PPO-CIM-1's kernel (`cim.kernel` is ignored: the Taylor forms are of the Gaussian kernel).
+pub fn kernel(config: &CimConfig) -> Result<Box<dyn KernelDebug>> {
+    taylor_kernel(config, 1, ReleasedKind::First)
 }

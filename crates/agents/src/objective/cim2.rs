@@ -5,39 +5,14 @@
 //! the second-order Taylor polynomial of the Gaussian kernel's CIM² (`divergence::TaylorGaussian` of order 2, with the
 //! correct alternating signs and σ powers; errata §3), on θ vs θ_old or element-wise on (μ, σ) outputs, as
 //! `cim.space` says. CIM-2² ≤ CIM² (errata §3). It decreases for ‖Δ‖ > √2·σ and is negative for ‖Δ‖ > 2σ: beyond √2·σ the penalty pushes θ away from θ_old, beyond 2σ it is an unbounded bonus ∝ ‖Δ‖⁴ — so σ must be large against the step sizes the optimiser takes.
+//! The objective itself is the shared [`CimObjective`](super::cim_penalty::CimObjective).
 //!
 //! `cim.form = "as-released"` uses the released code's term κ0·(x − x²/2), x = δ²/2.
 
-use super::cim::CimConfig;
-use super::cim_penalty::{CimPenalty, ReleasedKind};
-use super::{Coefficient, Objective, ObjectiveValue, PolicyBatch, PolicyGrads};
+use super::cim_penalty::{CimConfig, KernelDebug, ReleasedKind, taylor_kernel};
 use crate::error::Result;
 
-/// The order-2 Taylor CIM objective.
-#[derive(Debug)]
-pub struct PpoCim2 {
-    penalty: CimPenalty,
-}
-
-impl PpoCim2 {
-    /// From the configuration (`cim.kernel` is ignored: the Taylor forms are of the Gaussian kernel).
-    pub fn new(config: &CimConfig) -> Result<Self> {
-        Ok(Self {
-            penalty: CimPenalty::taylor(config, 2, ReleasedKind::Second)?,
-        })
-    }
-}
-
-impl Objective for PpoCim2 {
-    fn loss_and_grad(
-        &mut self,
-        batch: &PolicyBatch<'_>,
-        grads: &mut PolicyGrads<'_>,
-    ) -> Result<ObjectiveValue> {
-        self.penalty.surrogate_minus_penalty(batch, grads)
-    }
-
-    fn coefficient(&self) -> Coefficient {
-        Coefficient::Alpha(self.penalty.alpha())
-    }
+/// PPO-CIM-2's kernel (`cim.kernel` is ignored: the Taylor forms are of the Gaussian kernel).
+pub fn kernel(config: &CimConfig) -> Result<Box<dyn KernelDebug>> {
+    taylor_kernel(config, 2, ReleasedKind::Second)
 }

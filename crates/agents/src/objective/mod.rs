@@ -18,6 +18,9 @@
 //! | [`cim1`] | `ppo-cim-1` | rA | α·CIM-1² (first-order Taylor) |
 //! | [`cim2`] | `ppo-cim-2` | rA | α·CIM-2² (second-order Taylor) |
 //!
+//! The three CIM variants share one implementation, [`cim_penalty::CimObjective`]; each variant's file only chooses
+//! its kernel (a `kernel(&CimConfig)` function), so a new CIM variant is one such file plus its line in [`build`].
+//!
 //! The ratio r = π_θ(a|s)/π_old(a|s) uses the unclipped sampled action a.
 
 pub mod cim;
@@ -27,7 +30,7 @@ pub mod cim_penalty;
 pub mod clip;
 pub mod kl;
 
-pub use cim::CimConfig;
+pub use cim_penalty::{CimConfig, CimObjective};
 pub use clip::ClipConfig;
 pub use kl::KlConfig;
 
@@ -220,8 +223,8 @@ pub fn build(config: &Config) -> Result<Box<dyn Objective>> {
     Ok(match config.algo {
         Algo::PpoClip => Box::new(clip::PpoClip::new(&config.clip)?),
         Algo::PpoKl => Box::new(kl::PpoKl::new(&config.kl)?),
-        Algo::PpoCim => Box::new(cim::PpoCim::new(&config.cim)?),
-        Algo::PpoCim1 => Box::new(cim1::PpoCim1::new(&config.cim)?),
-        Algo::PpoCim2 => Box::new(cim2::PpoCim2::new(&config.cim)?),
+        Algo::PpoCim => Box::new(CimObjective::from_config(&config.cim, cim::kernel)?),
+        Algo::PpoCim1 => Box::new(CimObjective::from_config(&config.cim, cim1::kernel)?),
+        Algo::PpoCim2 => Box::new(CimObjective::from_config(&config.cim, cim2::kernel)?),
     })
 }

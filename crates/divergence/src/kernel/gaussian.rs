@@ -2,6 +2,7 @@
 
 use super::{Kernel, check_positive};
 use crate::Error;
+use crate::special::INV_SQRT_2PI;
 
 /// `Gaussian` and `PaperGaussian` differ only in the constant κ(0) that their [`Shape`] carries, so both forward the
 /// [`Kernel`] methods to it.
@@ -23,9 +24,6 @@ macro_rules! delegate_kernel_to_shape {
         }
     };
 }
-
-/// `1/√(2π)`.
-const INV_SQRT_2PI: f64 = 0.398_942_280_401_432_7;
 
 /// Shared Gaussian shape `κ₀ exp(−d/(2σ²))`; the two public types differ only
 /// in `κ₀`.
