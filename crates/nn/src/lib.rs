@@ -14,9 +14,10 @@
 //! * [`SingleScratch`] (caller-owned): lets [`Mlp::forward_single`] act on one observation without allocating.
 //! * [`Init`]: seeded orthogonal (PPO convention) or Xavier-uniform (released code) initialisation, per-layer and
 //!   per-head gain overrides, zero biases.
-//! * [`Optimizer`] ([`Adam`], [`Sgd`]): updates any `(&mut [f32], &[f32])` pair of a fixed length, so free parameter
-//!   vectors (a state-independent log-std) are optimised like networks. [`clip_grad_norm_many`] clips several slices
-//!   by their global norm; [`LrSchedule`] ([`ConstantLr`], [`LinearToZero`], [`Schedule`]) gives the rate per update.
+//! * [`Optimizer`] ([`Adam`]): updates any `(&mut [f32], &[f32])` pair of a fixed length, so free parameter vectors
+//!   (a state-independent log-std) are optimised like networks. [`clip_grad_norm_many`] clips several slices by their
+//!   global norm. The learning rate is the caller's per step (the agents anneal it by the fraction of the budget
+//!   spent, so no schedule type lives here).
 //! * [`checkpoint`]: a generic atomic, versioned, checksummed container for any serde value (reused by the agents
 //!   crate for whole-run checkpoints) and [`checkpoint::save_network`] / [`checkpoint::load_network`].
 //!
@@ -91,7 +92,4 @@ pub use config::{Head, MlpConfig};
 pub use error::NnError;
 pub use init::{Init, InitScheme};
 pub use mlp::{ForwardCache, LayerView, Mlp, SingleScratch};
-pub use optim::{
-    Adam, AdamConfig, ConstantLr, LinearToZero, LrSchedule, Optimizer, Schedule, Sgd, SgdConfig,
-    clip_grad_norm, clip_grad_norm_many, global_norm,
-};
+pub use optim::{Adam, AdamConfig, Optimizer, clip_grad_norm, clip_grad_norm_many, global_norm};

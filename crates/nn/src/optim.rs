@@ -1,4 +1,4 @@
-//! Optimisers on flat `f32` slices, global-norm gradient clipping, learning-rate schedules.
+//! Optimisers on flat `f32` slices and global-norm gradient clipping.
 //!
 //! Nothing here knows about [`crate::Mlp`]: an optimiser updates any `(params, grads)` pair of its fixed length, so
 //! a free parameter vector (e.g. a state-independent log-std) is optimised exactly like a network.
@@ -10,11 +10,12 @@ use crate::NnError;
 /// One update rule θ ← update(θ, g) on flat slices of a fixed length.
 ///
 /// ```
-/// use nn::{Optimizer, Sgd, SgdConfig};
-/// let mut sgd = Sgd::new(2, SgdConfig::default());
+/// use nn::{Adam, AdamConfig, Optimizer};
+/// let mut adam = Adam::new(2, AdamConfig::default());
 /// let mut params = [1.0f32, 2.0];
-/// sgd.step(&mut params, &[0.5, -1.0], 0.25)?;
-/// assert_eq!(params, [0.875, 2.25]); // θ − lr·g, exact in binary
+/// adam.step(&mut params, &[0.5, -1.0], 0.25)?;
+/// // The first step moves each parameter by lr·g/(|g| + ε) ≈ ±lr.
+/// assert!((params[0] - 0.75).abs() < 1e-6 && (params[1] - 2.25).abs() < 1e-6);
 /// # Ok::<(), nn::NnError>(())
 /// ```
 pub trait Optimizer {
@@ -25,7 +26,7 @@ pub trait Optimizer {
     /// differs from [`Optimizer::n_params`] or a gradient is not finite.
     fn step(&mut self, params: &mut [f32], grads: &[f32], lr: f32) -> Result<(), NnError>;
 
-    /// Short stable name used in checkpoint kind tags (`"adam"`, `"sgd"`). (`where Self: Sized` keeps the trait
+    /// Short stable name used in checkpoint kind tags (`"adam"`). (`where Self: Sized` keeps the trait
     /// usable as `dyn Optimizer`.)
     fn name() -> &'static str
     where
@@ -280,93 +281,6 @@ impl<'de> Deserialize<'de> for Adam {
     }
 }
 
-/// SGD's hyperparameters: momentum μ ∈ [0, 1) (0 = plain SGD).
-#[derive(Clone, Copy, Debug, PartialEq, Default, Serialize, Deserialize)]
-#[serde(try_from = "SgdConfigRaw")]
-pub struct SgdConfig {
-    momentum: f32,
-}
-
-#[derive(Deserialize)]
-struct SgdConfigRaw {
-    momentum: f32,
-}
-
-impl TryFrom<SgdConfigRaw> for SgdConfig {
-    type Error = NnError;
-    fn try_from(raw: SgdConfigRaw) -> Result<Self, NnError> {
-        SgdConfig::with_momentum(raw.momentum)
-    }
-}
-
-impl SgdConfig {
-    /// Momentum μ ∈ [0, 1).
-    pub fn with_momentum(momentum: f32) -> Result<Self, NnError> {
-        if !(0.0..1.0).contains(&momentum) {
-            return Err(NnError::InvalidHyperparameter {
-                name: "sgd.momentum",
-                value: momentum as f64,
-                domain: "in [0, 1)",
-            });
-        }
-        Ok(SgdConfig { momentum })
-    }
-    /// The momentum μ.
-    pub fn momentum(&self) -> f32 {
-        self.momentum
-    }
-}
-
-/// Stochastic gradient descent, as `torch.optim.SGD` (no dampening, no Nesterov, no weight decay):
-/// b ← μb + g (b ← g at the first step), θ ← θ − lr·b. With μ = 0, θ ← θ − lr·g.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct Sgd {
-    config: SgdConfig,
-    step: u64,
-    velocity: Vec<f32>,
-}
-
-impl Sgd {
-    /// Fresh state for `n_params` parameters.
-    pub fn new(n_params: usize, config: SgdConfig) -> Self {
-        Sgd {
-            config,
-            step: 0,
-            velocity: vec![0.0; n_params],
-        }
-    }
-    /// Number of steps taken.
-    pub fn steps(&self) -> u64 {
-        self.step
-    }
-}
-
-impl Optimizer for Sgd {
-    fn n_params(&self) -> usize {
-        self.velocity.len()
-    }
-
-    fn step(&mut self, params: &mut [f32], grads: &[f32], lr: f32) -> Result<(), NnError> {
-        check_step_args(self.velocity.len(), params, grads, lr)?;
-        let mu = self.config.momentum;
-        if mu == 0.0 {
-            params.iter_mut().zip(grads).for_each(|(p, g)| *p -= lr * g);
-        } else {
-            let first = self.step == 0;
-            for ((p, &g), b) in params.iter_mut().zip(grads).zip(&mut self.velocity) {
-                *b = if first { g } else { mu * *b + g };
-                *p -= lr * *b;
-            }
-        }
-        self.step += 1;
-        Ok(())
-    }
-
-    fn name() -> &'static str {
-        "sgd"
-    }
-}
-
 /// The global L2 norm √(Σᵢ Σⱼ sᵢⱼ²) over several slices, accumulated in f64.
 ///
 /// ```
@@ -429,138 +343,4 @@ pub fn clip_grad_norm_many(slices: &mut [&mut [f32]], max_norm: f32) -> Result<f
         }
     }
     Ok(norm)
-}
-
-/// A learning-rate schedule: the rate to use for update number `update` (0-based).
-pub trait LrSchedule {
-    /// Learning rate for update `update` (0 for the first update).
-    fn lr(&self, update: u64) -> f32;
-}
-
-/// The same rate for every update.
-///
-/// ```
-/// use nn::{ConstantLr, LrSchedule};
-/// assert_eq!(ConstantLr::new(1e-4)?.lr(12345), 1e-4);
-/// # Ok::<(), nn::NnError>(())
-/// ```
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "ConstantLrRaw")]
-pub struct ConstantLr {
-    lr: f32,
-}
-
-#[derive(Deserialize)]
-struct ConstantLrRaw {
-    lr: f32,
-}
-
-impl TryFrom<ConstantLrRaw> for ConstantLr {
-    type Error = NnError;
-    fn try_from(raw: ConstantLrRaw) -> Result<Self, NnError> {
-        ConstantLr::new(raw.lr)
-    }
-}
-
-fn check_lr(name: &'static str, lr: f32) -> Result<f32, NnError> {
-    if lr.is_finite() && lr >= 0.0 {
-        Ok(lr)
-    } else {
-        Err(NnError::InvalidHyperparameter {
-            name,
-            value: lr as f64,
-            domain: "finite and ≥ 0",
-        })
-    }
-}
-
-impl ConstantLr {
-    /// `lr` finite and ≥ 0.
-    pub fn new(lr: f32) -> Result<Self, NnError> {
-        Ok(ConstantLr {
-            lr: check_lr("lr", lr)?,
-        })
-    }
-}
-
-impl LrSchedule for ConstantLr {
-    fn lr(&self, _update: u64) -> f32 {
-        self.lr
-    }
-}
-
-/// Linear annealing to zero over `total_updates` updates, CleanRL's `anneal_lr`:
-/// lr(k) = initial·(1 − k/total_updates) for k < total_updates, and 0 afterwards. The first update uses the full rate,
-/// the last (k = total − 1) uses initial/total.
-///
-/// ```
-/// use nn::{LinearToZero, LrSchedule};
-/// let s = LinearToZero::new(3e-4, 4)?;
-/// assert_eq!([s.lr(0), s.lr(2), s.lr(4)], [3e-4, 1.5e-4, 0.0]);
-/// # Ok::<(), nn::NnError>(())
-/// ```
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "LinearToZeroRaw")]
-pub struct LinearToZero {
-    initial: f32,
-    total_updates: u64,
-}
-
-#[derive(Deserialize)]
-struct LinearToZeroRaw {
-    initial: f32,
-    total_updates: u64,
-}
-
-impl TryFrom<LinearToZeroRaw> for LinearToZero {
-    type Error = NnError;
-    fn try_from(raw: LinearToZeroRaw) -> Result<Self, NnError> {
-        LinearToZero::new(raw.initial, raw.total_updates)
-    }
-}
-
-impl LinearToZero {
-    /// `initial` finite and ≥ 0, `total_updates` ≥ 1.
-    pub fn new(initial: f32, total_updates: u64) -> Result<Self, NnError> {
-        let initial = check_lr("lr.initial", initial)?;
-        if total_updates == 0 {
-            return Err(NnError::InvalidHyperparameter {
-                name: "lr.total_updates",
-                value: 0.0,
-                domain: "≥ 1",
-            });
-        }
-        Ok(LinearToZero {
-            initial,
-            total_updates,
-        })
-    }
-}
-
-impl LrSchedule for LinearToZero {
-    fn lr(&self, update: u64) -> f32 {
-        if update >= self.total_updates {
-            return 0.0;
-        }
-        let remaining = 1.0 - update as f64 / self.total_updates as f64;
-        (self.initial as f64 * remaining) as f32
-    }
-}
-
-/// Either built-in schedule, for configs (serialised as `{"Constant": {...}}` / `{"LinearToZero": {...}}`).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-pub enum Schedule {
-    /// See [`ConstantLr`].
-    Constant(ConstantLr),
-    /// See [`LinearToZero`].
-    LinearToZero(LinearToZero),
-}
-
-impl LrSchedule for Schedule {
-    fn lr(&self, update: u64) -> f32 {
-        match self {
-            Schedule::Constant(s) => s.lr(update),
-            Schedule::LinearToZero(s) => s.lr(update),
-        }
-    }
 }

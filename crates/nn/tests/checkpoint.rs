@@ -6,7 +6,7 @@ use nn::checkpoint::{
     self, CheckpointError, FORMAT_VERSION, MAGIC, crc32, decode_from_slice, encode_to_vec, load,
     load_network, save_atomic, save_network,
 };
-use nn::{Activation, Adam, AdamConfig, ForwardCache, Head, Init, Mlp, MlpConfig, Sgd, SgdConfig};
+use nn::{Activation, Adam, AdamConfig, ForwardCache, Head, Init, Mlp, MlpConfig, Optimizer};
 use rand::SeedableRng;
 
 struct TempDir(PathBuf);
@@ -88,18 +88,40 @@ fn network_and_adam_round_trip_bit_exactly() {
     assert_eq!(leftovers, vec![std::ffi::OsString::from("actor.ckpt")]);
 }
 
+/// An optimiser of another kind than Adam (stateless gradient descent), to show that a checkpoint names the
+/// optimiser it holds.
+#[derive(Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+struct Descent {
+    n_params: usize,
+}
+
+impl Optimizer for Descent {
+    fn n_params(&self) -> usize {
+        self.n_params
+    }
+    fn step(&mut self, params: &mut [f32], grads: &[f32], lr: f32) -> Result<(), nn::NnError> {
+        params.iter_mut().zip(grads).for_each(|(p, g)| *p -= lr * g);
+        Ok(())
+    }
+    fn name() -> &'static str {
+        "descent"
+    }
+}
+
 #[test]
-fn sgd_checkpoints_have_their_own_kind() {
-    let dir = TempDir::new("sgd");
+fn each_optimiser_kind_has_its_own_checkpoint_kind() {
+    let dir = TempDir::new("kind");
     let (net, _) = trained_actor();
-    let sgd = Sgd::new(net.n_params(), SgdConfig::with_momentum(0.9).unwrap());
-    let path = dir.path("sgd.ckpt");
-    save_network(&path, &net, &sgd).unwrap();
-    let (_, sgd2): (Mlp, Sgd) = load_network(&path, net.config()).unwrap();
-    assert_eq!(sgd2, sgd);
+    let descent = Descent {
+        n_params: net.n_params(),
+    };
+    let path = dir.path("descent.ckpt");
+    save_network(&path, &net, &descent).unwrap();
+    let (_, loaded): (Mlp, Descent) = load_network(&path, net.config()).unwrap();
+    assert_eq!(loaded, descent);
     let err = load_network::<Adam>(&path, net.config()).unwrap_err();
     assert!(
-        matches!(&err, CheckpointError::WrongKind { expected, found, .. } if expected == "nn.mlp+adam" && found == "nn.mlp+sgd"),
+        matches!(&err, CheckpointError::WrongKind { expected, found, .. } if expected == "nn.mlp+adam" && found == "nn.mlp+descent"),
         "{err}"
     );
 }

@@ -1,9 +1,6 @@
-//! Optimisers, clipping and schedules against hand-computed values.
+//! The optimiser and clipping against hand-computed values.
 
-use nn::{
-    Adam, AdamConfig, LinearToZero, LrSchedule, NnError, Optimizer, Schedule, Sgd, SgdConfig,
-    clip_grad_norm, clip_grad_norm_many, global_norm,
-};
+use nn::{Adam, AdamConfig, NnError, Optimizer, clip_grad_norm, clip_grad_norm_many, global_norm};
 
 /// Two Adam steps (lr 0.1, β₁ 0.9, β₂ 0.999, ε 1e-8) on θ = (1, −2) with g₁ = (0.5, −1), g₂ = (0.1, 0.3).
 ///
@@ -81,18 +78,6 @@ fn optimisers_reject_bad_input_without_changing_state() {
     assert!(AdamConfig::new(0.9, 0.999, 0.0).is_err());
 }
 
-/// SGD with momentum 0.5 (PyTorch: b₁ = g₁, b₂ = μb₁ + g₂): θ = 1, g = 1 then 1, lr 0.5 ⇒ θ = 0.5, then 0.5 − 0.5·1.5.
-#[test]
-fn sgd_momentum_matches_pytorch_convention() {
-    let mut sgd = Sgd::new(1, SgdConfig::with_momentum(0.5).unwrap());
-    let mut theta = [1.0f32];
-    sgd.step(&mut theta, &[1.0], 0.5).unwrap();
-    assert_eq!(theta, [0.5]);
-    sgd.step(&mut theta, &[1.0], 0.5).unwrap();
-    assert_eq!(theta, [-0.25]);
-    assert!(SgdConfig::with_momentum(1.0).is_err());
-}
-
 /// A free vector (a state-independent log-std) is optimised by the same Adam as a network.
 #[test]
 fn adam_optimises_a_free_slice() {
@@ -133,20 +118,4 @@ fn global_norm_clipping_over_several_slices() {
     ));
     assert_eq!(d[0], 1.0);
     assert!(clip_grad_norm(&mut c, 0.0).is_err());
-}
-
-#[test]
-fn linear_schedule_anneals_to_zero() {
-    let schedule = Schedule::LinearToZero(LinearToZero::new(1.0, 10).unwrap());
-    let lrs: Vec<f32> = (0..12).map(|k| schedule.lr(k)).collect();
-    // CleanRL: frac = 1 − (update − 1)/num_updates with 1-based updates, i.e. 1 − k/N for our 0-based k.
-    for (k, lr) in lrs.iter().enumerate().take(10) {
-        assert!(
-            (lr - (1.0 - k as f32 / 10.0)).abs() < 1e-7,
-            "update {k}: {lr}"
-        );
-    }
-    assert_eq!(&lrs[10..], &[0.0, 0.0]);
-    assert!(LinearToZero::new(1.0, 0).is_err());
-    assert!(LinearToZero::new(f32::NAN, 5).is_err());
 }
