@@ -228,3 +228,113 @@ pub fn build(config: &Config) -> Result<Box<dyn Objective>> {
         Algo::PpoCim2 => Box::new(CimObjective::from_config(&config.cim, cim2::kernel)?),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use divergence::Kernel;
+    use divergence::kernel::{Cauchy, Gaussian};
+    use divergence::released::{ReleasedKind, ReleasedTerm};
+
+    use super::cim_penalty::{CimConfig, CimObjective, KernelChoice};
+    use super::{cim, cim1, cim2};
+    use crate::config::{CimForm, CimSpace, KernelName};
+    use crate::error::AgentError;
+
+    fn config(kernel: KernelName, form: CimForm) -> CimConfig {
+        CimConfig {
+            alpha: 2.0,
+            sigma: 0.8,
+            kernel,
+            space: CimSpace::Params,
+            form,
+        }
+    }
+
+    /// Each variant's file picks the kernel its documentation names, under both forms; compared through CIM² at a
+    /// few squared distances, bit for bit (the same formulas evaluated the same way).
+    #[test]
+    fn each_variant_chooses_its_kernel() {
+        let sigma = 0.8;
+        let expected: [(KernelChoice, KernelName, CimForm, Box<dyn Kernel>); 6] = [
+            (
+                cim::kernel,
+                KernelName::Cauchy,
+                CimForm::Correct,
+                Box::new(Cauchy::new(sigma).unwrap()),
+            ),
+            (
+                cim::kernel,
+                KernelName::Cauchy,
+                CimForm::AsReleased,
+                Box::new(ReleasedTerm::new(ReleasedKind::Exact, sigma).unwrap()),
+            ),
+            // The Taylor variants ignore `cim.kernel`.
+            (
+                cim1::kernel,
+                KernelName::Cauchy,
+                CimForm::Correct,
+                Box::new(divergence::TaylorGaussian::new(sigma, 1).unwrap()),
+            ),
+            (
+                cim1::kernel,
+                KernelName::Gaussian,
+                CimForm::AsReleased,
+                Box::new(ReleasedTerm::new(ReleasedKind::First, sigma).unwrap()),
+            ),
+            (
+                cim2::kernel,
+                KernelName::Cauchy,
+                CimForm::Correct,
+                Box::new(divergence::TaylorGaussian::new(sigma, 2).unwrap()),
+            ),
+            (
+                cim2::kernel,
+                KernelName::Gaussian,
+                CimForm::AsReleased,
+                Box::new(ReleasedTerm::new(ReleasedKind::Second, sigma).unwrap()),
+            ),
+        ];
+        for (i, (choice, name, form, want)) in expected.iter().enumerate() {
+            let got = choice(&config(*name, *form)).unwrap();
+            for d in [0.0, 0.3, 1.7, 6.0] {
+                assert_eq!(
+                    got.cim_squared_at(d).to_bits(),
+                    want.cim_squared_at(d).to_bits(),
+                    "case {i} at d = {d}"
+                );
+                assert_eq!(
+                    got.derivative(d).to_bits(),
+                    want.derivative(d).to_bits(),
+                    "case {i} at d = {d}"
+                );
+            }
+        }
+        let gaussian = cim::kernel(&config(KernelName::Gaussian, CimForm::Correct)).unwrap();
+        assert_eq!(
+            gaussian.cim_squared_at(1.0),
+            Gaussian::new(sigma).unwrap().cim_squared_at(1.0)
+        );
+    }
+
+    #[test]
+    fn bad_width_or_weight_names_its_key() {
+        for choice in [cim::kernel as KernelChoice, cim1::kernel, cim2::kernel] {
+            for form in [CimForm::Correct, CimForm::AsReleased] {
+                let mut bad = config(KernelName::Gaussian, form);
+                bad.sigma = -1.0;
+                let err = CimObjective::from_config(&bad, choice).unwrap_err();
+                assert!(
+                    matches!(&err, AgentError::OutOfRange { key, .. } if key == "cim.sigma"),
+                    "{err}"
+                );
+                let mut bad = config(KernelName::Gaussian, form);
+                bad.alpha = 0.0;
+                let err = CimObjective::from_config(&bad, choice).unwrap_err();
+                assert!(
+                    matches!(&err, AgentError::OutOfRange { key, .. } if key == "cim.alpha"),
+                    "{err}"
+                );
+            }
+        }
+    }
+}
