@@ -318,22 +318,22 @@ mod tests {
 
     #[test]
     fn bad_width_or_weight_names_its_key() {
+        let spoil_sigma = |c: &mut CimConfig| c.sigma = -1.0;
+        let spoil_alpha = |c: &mut CimConfig| c.alpha = 0.0;
         for choice in [cim::kernel as KernelChoice, cim1::kernel, cim2::kernel] {
             for form in [CimForm::Correct, CimForm::AsReleased] {
-                let mut bad = config(KernelName::Gaussian, form);
-                bad.sigma = -1.0;
-                let err = CimObjective::from_config(&bad, choice).unwrap_err();
-                assert!(
-                    matches!(&err, AgentError::OutOfRange { key, .. } if key == "cim.sigma"),
-                    "{err}"
-                );
-                let mut bad = config(KernelName::Gaussian, form);
-                bad.alpha = 0.0;
-                let err = CimObjective::from_config(&bad, choice).unwrap_err();
-                assert!(
-                    matches!(&err, AgentError::OutOfRange { key, .. } if key == "cim.alpha"),
-                    "{err}"
-                );
+                for (key, spoil) in [
+                    ("cim.sigma", &spoil_sigma as &dyn Fn(&mut CimConfig)),
+                    ("cim.alpha", &spoil_alpha),
+                ] {
+                    let mut bad = config(KernelName::Gaussian, form);
+                    spoil(&mut bad);
+                    let err = CimObjective::from_config(&bad, choice).unwrap_err();
+                    assert!(
+                        matches!(&err, AgentError::OutOfRange { key: k, .. } if k == key),
+                        "{err}"
+                    );
+                }
             }
         }
     }
