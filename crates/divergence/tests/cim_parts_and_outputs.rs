@@ -71,6 +71,17 @@ fn flat_outputs_cim(k: &dyn Kernel, o: &Outputs) -> f64 {
     cim_squared_elementwise(k, &x, &y).unwrap()
 }
 
+/// (1/(2N)) Σ |f(δ²)| over the same terms: the scale of the summation's rounding.
+fn flat_outputs_abs(k: &dyn Kernel, o: &Outputs) -> f64 {
+    let (_, m, s, om, os) = o;
+    let deltas = m
+        .iter()
+        .zip(om)
+        .map(|(a, b)| a - b)
+        .chain(s.iter().zip(os).map(|(a, b)| a.exp() - b.exp()));
+    deltas.map(|d| k.cim_squared_at(d * d).abs()).sum::<f64>() / (2 * m.len()) as f64
+}
+
 proptest! {
     #![proptest_config(config())]
 
@@ -84,7 +95,7 @@ proptest! {
     }
 
     /// weight·∂CIM²/∂x added part by part matches central differences of weight·CIM² of the whole vector; the
-    /// value is the whole vector's CIM² (1e-13 relative, as above through the kernel).
+    /// value is the kernel's CIM² at the parts' distance, exactly.
     #[test]
     fn parts_gradient_matches_finite_differences(which in 0usize..12, width in 0.2..5.0f64, (x, y, k) in split_pair(), weight in 0.1..5.0f64) {
         let kern = kernel(which, width);
@@ -92,8 +103,9 @@ proptest! {
         let prior: Vec<f64> = (0..x.len()).map(|i| 0.1 * i as f64).collect();
         let (mut g0, mut g1) = (prior[..k].to_vec(), prior[k..].to_vec());
         let c = cim_squared_grad_accumulate_parts(&*kern, &[&x[..k], &x[k..]], &[&y[..k], &y[k..]], weight, &mut [&mut g0, &mut g1]).unwrap();
+        let d = squared_distance_parts(&[&x[..k], &x[k..]], &[&y[..k], &y[k..]]).unwrap();
+        prop_assert_eq!(c, kern.cim_squared_at(d));
         let f = cim_squared(&*kern, &x, &y).unwrap();
-        prop_assert!(close(c, f, 1e-13, 1e-300));
         let g: Vec<f64> = g0.iter().chain(&g1).zip(&prior).map(|(a, p)| a - p).collect();
         for i in 0..x.len() {
             let fd = central_difference(|v| { let mut z = x.clone(); z[i] = v; weight * cim_squared(&*kern, &z, &y).unwrap() }, x[i], FD_STEP);
@@ -119,8 +131,9 @@ proptest! {
         }
     }
 
-    /// The outputs' CIM² is the element-wise CIM² of the concatenated (μ, σ), weighted (1e-13 relative: the same
-    /// terms summed in another order); the two output functions agree to the same tolerance.
+    /// The outputs' CIM² is the element-wise CIM² of the concatenated (μ, σ), weighted: the same terms summed in
+    /// another order, so they agree to 1e-14 of the terms' absolute sum (≤ 40 terms; the Taylor and released
+    /// terms can be negative, so the sum itself may cancel). The two output functions agree to the same tolerance.
     #[test]
     fn outputs_value_is_the_elementwise_cim_of_mu_and_sigma(which in 0usize..12, width in 0.2..5.0f64, o in outputs(), weight in 0.1..5.0f64) {
         let kern = kernel(which, width);
@@ -130,8 +143,9 @@ proptest! {
         let (mut gm, mut gs) = (vec![0.0; m.len()], vec![0.0; m.len()]);
         let c = cim_outputs_grad_accumulate(&*kern, &new, &old, weight, DiagGradOut { mean: &mut gm, log_std: &mut gs }).unwrap();
         let flat = flat_outputs_cim(&*kern, &o);
-        prop_assert!(close(c, weight * flat, 1e-13, 1e-300));
-        prop_assert!(close(cim_outputs(&*kern, &new, &old).unwrap(), flat, 1e-13, 1e-300));
+        let magnitude = flat_outputs_abs(&*kern, &o);
+        prop_assert!(close(c, weight * flat, 0.0, 1e-14 * weight * magnitude + 1e-300));
+        prop_assert!(close(cim_outputs(&*kern, &new, &old).unwrap(), flat, 0.0, 1e-14 * magnitude + 1e-300));
     }
 
     /// weight·∂CIM²/∂(μ, log σ), added to what the buffers held, matches central differences of weight·CIM²
