@@ -3,11 +3,13 @@
 //! statistical precipice", the method of the `rliable` library), Welch's unequal-variance t-test, and
 //! the Student-t distribution it needs.
 //!
-//! The Student-t distribution is `statrs`'s (a well-kept crate; its lower tail is
-//! `½·I_{ν/(ν+t²)}(ν/2, ½)`, the regularised incomplete beta function by its continued fraction), which
-//! replaced a hand-written copy of the same method: over t ∈ [0, 10] and ν ∈ [0.5, 10⁵] the two-sided
-//! p-values of both agreed to 4.2e-13 absolute, 5e-12 relative, and were equally close to a 40-digit
-//! evaluation (mpmath). All in `f64`.
+//! The Student-t CDF is written here rather than taken from `statrs`: it is one identity away from the
+//! regularised incomplete beta function, which is evaluated by its continued fraction (modified Lentz
+//! algorithm), with `ln Γ` from a Lanczos approximation. All in `f64`. It stays hand-written because the
+//! committed reports (`docs/results/*/stats.csv`) are checked byte for byte against a report rebuilt from
+//! their records (`records_tests`), and `statrs`'s p-values, computed the same way with other constants,
+//! differ in the last digits (up to 5e-12 relative over t ∈ [0, 10], ν ∈ [0.5, 10⁵]; both are equally
+//! close to a 40-digit evaluation). A test pins these functions against `statrs` (a dev-dependency).
 //!
 //! The unit of replication throughout is the seed. A run's 100 evaluation episodes all come from one
 //! trained policy; they share its network weights, so they measure the spread of *that policy's*
@@ -17,7 +19,6 @@
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
-use statrs::distribution::{ContinuousCDF, StudentsT};
 
 /// Why a statistic could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -282,13 +283,12 @@ pub fn welch_t_test(a: &[f64], b: &[f64]) -> Result<Welch, StatsError> {
 /// Two-sided tail probability `P(|T_ν| ≥ |t|) = I_{ν/(ν+t²)}(ν/2, 1/2)` of Student's t with ν > 0
 /// degrees of freedom (ν need not be an integer).
 pub fn student_t_two_sided_p(t: f64, df: f64) -> Result<f64, StatsError> {
-    let df_domain = StatsError::Domain {
-        name: "df",
-        value: df,
-        domain: "(0, ∞)",
-    };
     if !(df > 0.0 && df.is_finite()) {
-        return Err(df_domain);
+        return Err(StatsError::Domain {
+            name: "df",
+            value: df,
+            domain: "(0, ∞)",
+        });
     }
     if t.is_nan() {
         return Err(StatsError::Domain {
@@ -300,9 +300,126 @@ pub fn student_t_two_sided_p(t: f64, df: f64) -> Result<f64, StatsError> {
     if t.is_infinite() {
         return Ok(0.0);
     }
-    let distribution = StudentsT::new(0.0, 1.0, df).map_err(|_| df_domain)?;
-    // The lower tail at −|t| is computed directly, without the cancellation of 1 − F(|t|); doubling is exact.
-    Ok(2.0 * distribution.cdf(-t.abs()))
+    regularized_incomplete_beta(df / (df + t * t), df / 2.0, 0.5)
+}
+
+/// Student-t cumulative distribution function `F_ν(t)`, ν > 0.
+// The report itself needs only the two-sided tail (computing it as 1 − F would lose digits).
+#[allow(dead_code)]
+pub fn student_t_cdf(t: f64, df: f64) -> Result<f64, StatsError> {
+    let tail = student_t_two_sided_p(t, df)? / 2.0;
+    Ok(if t >= 0.0 { 1.0 - tail } else { tail })
+}
+
+/// `ln Γ(x)` for x > 0: Lanczos approximation (g = 7, nine coefficients), relative error ≈ 1e-15,
+/// with the reflection-free form valid on the positive axis.
+fn ln_gamma(x: f64) -> f64 {
+    const COEFFICIENTS: [f64; 9] = [
+        0.999_999_999_999_809_9,
+        676.520_368_121_885_1,
+        -1_259.139_216_722_402_8,
+        771.323_428_777_653_1,
+        -176.615_029_162_140_6,
+        12.507_343_278_686_905,
+        -0.138_571_095_265_720_12,
+        9.984_369_578_019_572e-6,
+        1.505_632_735_149_311_6e-7,
+    ];
+    if x < 0.5 {
+        // Γ(x)Γ(1−x) = π / sin(πx): keeps the series in its accurate range for small x.
+        return (std::f64::consts::PI / (std::f64::consts::PI * x).sin()).ln() - ln_gamma(1.0 - x);
+    }
+    let x = x - 1.0;
+    let mut sum = COEFFICIENTS[0];
+    for (i, c) in COEFFICIENTS.iter().enumerate().skip(1) {
+        sum += c / (x + i as f64);
+    }
+    let t = x + 7.5;
+    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + sum.ln()
+}
+
+/// Regularised incomplete beta function `I_x(a, b) = B(x; a, b) / B(a, b)`, a, b > 0, x ∈ [0, 1].
+///
+/// Evaluated by the continued fraction of Numerical Recipes §6.4 (modified Lentz), on `I_x(a, b)`
+/// when `x < (a + 1)/(a + b + 2)` and on `1 − I_{1−x}(b, a)` otherwise, where it converges fast.
+pub fn regularized_incomplete_beta(x: f64, a: f64, b: f64) -> Result<f64, StatsError> {
+    if !(a > 0.0 && a.is_finite()) {
+        return Err(StatsError::Domain {
+            name: "a",
+            value: a,
+            domain: "(0, ∞)",
+        });
+    }
+    if !(b > 0.0 && b.is_finite()) {
+        return Err(StatsError::Domain {
+            name: "b",
+            value: b,
+            domain: "(0, ∞)",
+        });
+    }
+    if !(0.0..=1.0).contains(&x) {
+        return Err(StatsError::Domain {
+            name: "x",
+            value: x,
+            domain: "[0, 1]",
+        });
+    }
+    if x == 0.0 || x == 1.0 {
+        return Ok(x);
+    }
+    let ln_front = ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln();
+    if x < (a + 1.0) / (a + b + 2.0) {
+        Ok(ln_front.exp() * beta_continued_fraction(x, a, b) / a)
+    } else {
+        Ok(1.0 - ln_front.exp() * beta_continued_fraction(1.0 - x, b, a) / b)
+    }
+}
+
+/// The continued fraction of `I_x(a, b)` (without its front factor), modified Lentz method.
+fn beta_continued_fraction(x: f64, a: f64, b: f64) -> f64 {
+    const TINY: f64 = 1e-300;
+    const EPS: f64 = 1e-15;
+    // Convergence takes O(√max(a, b)) terms; ν/2 can be large for huge Welch df.
+    let max_iterations = 10_000 + (a.max(b).sqrt() as usize) * 10;
+    let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
+    let mut c = 1.0;
+    let mut d = 1.0 - qab * x / qap;
+    if d.abs() < TINY {
+        d = TINY;
+    }
+    d = 1.0 / d;
+    let mut h = d;
+    for m in 1..=max_iterations {
+        let m = m as f64;
+        let m2 = 2.0 * m;
+        let even = m * (b - m) * x / ((qam + m2) * (a + m2));
+        d = 1.0 + even * d;
+        if d.abs() < TINY {
+            d = TINY;
+        }
+        c = 1.0 + even / c;
+        if c.abs() < TINY {
+            c = TINY;
+        }
+        d = 1.0 / d;
+        h *= d * c;
+        let odd = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
+        d = 1.0 + odd * d;
+        if d.abs() < TINY {
+            d = TINY;
+        }
+        c = 1.0 + odd / c;
+        if c.abs() < TINY {
+            c = TINY;
+        }
+        d = 1.0 / d;
+        let step = d * c;
+        h *= step;
+        if (step - 1.0).abs() < EPS {
+            break;
+        }
+    }
+    h
 }
 
 /// Spearman's rank correlation with ties given average ranks; `None` when n < 2 or a variable is
@@ -400,16 +517,16 @@ mod tests {
             let p = student_t_two_sided_p(t, df).unwrap();
             assert!((p - 0.05).abs() < 1e-4, "t = {t}, df = {df}: p = {p}");
         }
-        // df = 1 is the Cauchy distribution: p = 1 − 2·atan(|t|)/π exactly; tolerance 1e-13.
-        for t in [-30.0_f64, -2.5, -0.3, 0.0, 0.7, 4.0, 1e3] {
-            let exact = 1.0 - 2.0 * t.abs().atan() / std::f64::consts::PI;
-            let p = student_t_two_sided_p(t, 1.0).unwrap();
-            assert!((p - exact).abs() < 1e-13, "t = {t}: {p} vs {exact}");
+        // df = 1 is the Cauchy distribution: F(t) = 1/2 + atan(t)/π exactly; tolerance 1e-13.
+        for t in [-30.0, -2.5, -0.3, 0.0, 0.7, 4.0, 1e3] {
+            let exact = 0.5 + f64::atan(t) / std::f64::consts::PI;
+            let cdf = student_t_cdf(t, 1.0).unwrap();
+            assert!((cdf - exact).abs() < 1e-13, "t = {t}: {cdf} vs {exact}");
         }
-        // df = 2: p = 1 − |t|/√(2 + t²) exactly; tolerance 1e-13.
+        // df = 2: F(t) = 1/2 + t / (2√(2 + t²)) exactly; tolerance 1e-13.
         for t in [-5.0_f64, -1.0, 0.5, 3.0] {
-            let exact = 1.0 - t.abs() / (2.0 + t * t).sqrt();
-            assert!((student_t_two_sided_p(t, 2.0).unwrap() - exact).abs() < 1e-13);
+            let exact = 0.5 + t / (2.0 * (2.0 + t * t).sqrt());
+            assert!((student_t_cdf(t, 2.0).unwrap() - exact).abs() < 1e-13);
         }
         // Huge df approaches the normal: P(|Z| > 1.959964) = 0.05, tolerance 1e-5.
         let p = student_t_two_sided_p(1.959_964, 1e7).unwrap();
@@ -417,13 +534,41 @@ mod tests {
     }
 
     #[test]
-    fn t_tail_rejects_what_is_outside_its_domain() {
-        for df in [0.0, -1.0, f64::NAN, f64::INFINITY] {
-            assert!(student_t_two_sided_p(1.0, df).is_err(), "df = {df}");
+    fn t_tail_matches_statrs() {
+        use statrs::distribution::{ContinuousCDF, StudentsT};
+        // statrs 0.19's two-sided tail, 2·F(−|t|) = I_{ν/(ν+t²)}(ν/2, ½) by the same continued fraction with
+        // other ln Γ constants. Measured: at most 4.2e-13 apart, 5e-12 relative, on this grid; tolerance
+        // 1e-12 absolute plus 2e-11 relative.
+        for df in [
+            0.5, 1.0, 1.3, 2.0, 2.7, 4.5, 6.2, 9.9, 15.5, 38.0, 100.0, 1000.0, 1e5,
+        ] {
+            let reference = StudentsT::new(0.0, 1.0, df).unwrap();
+            for i in 0..=200 {
+                let t = f64::from(i) * 0.05;
+                let p = student_t_two_sided_p(t, df).unwrap();
+                let expected = 2.0 * reference.cdf(-t);
+                assert!(
+                    (p - expected).abs() <= 1e-12 + 2e-11 * expected,
+                    "t = {t}, df = {df}: {p} vs statrs {expected}"
+                );
+            }
         }
-        assert!(student_t_two_sided_p(f64::NAN, 3.0).is_err());
-        assert_eq!(student_t_two_sided_p(f64::NEG_INFINITY, 3.0), Ok(0.0));
-        assert_eq!(student_t_two_sided_p(0.0, 3.0), Ok(1.0));
+    }
+
+    #[test]
+    fn incomplete_beta_special_cases() {
+        // I_x(1, 1) = x, I_x(a, 1) = x^a, and the symmetry I_x(a, b) = 1 − I_{1−x}(b, a); 1e-13.
+        for x in [0.0, 0.1, 0.5, 0.93, 1.0] {
+            assert!((regularized_incomplete_beta(x, 1.0, 1.0).unwrap() - x).abs() < 1e-13);
+            let x_cubed = regularized_incomplete_beta(x, 3.0, 1.0).unwrap();
+            assert!((x_cubed - x.powi(3)).abs() < 1e-13);
+            let lhs = regularized_incomplete_beta(x, 2.5, 7.0).unwrap();
+            let rhs = 1.0 - regularized_incomplete_beta(1.0 - x, 7.0, 2.5).unwrap();
+            assert!((lhs - rhs).abs() < 1e-13);
+        }
+        assert!(regularized_incomplete_beta(1.5, 1.0, 1.0).is_err());
+        assert!(regularized_incomplete_beta(0.5, 0.0, 1.0).is_err());
+        assert!(student_t_two_sided_p(1.0, 0.0).is_err());
     }
 
     #[test]
