@@ -5,29 +5,12 @@ mod common;
 
 use common::*;
 use divergence::batch::{DiagBatch, DiagGradOut, cim_outputs, cim_outputs_grad_accumulate};
-use divergence::kernel::{Cauchy, Gaussian, InverseMultiquadric, Laplacian, PaperGaussian};
-use divergence::released::{ReleasedKind, ReleasedTerm};
+use divergence::kernel::{Gaussian, Laplacian};
 use divergence::{
-    Error, Kernel, TaylorGaussian, cim_squared, cim_squared_elementwise, cim_squared_grad,
+    Error, Kernel, cim_squared, cim_squared_elementwise, cim_squared_grad,
     cim_squared_grad_accumulate_parts, squared_distance, squared_distance_parts,
 };
 use proptest::prelude::*;
-
-/// The positive-definite kernels (0..5), Taylor orders 1..=4 (5..9) and the released code's three terms (9..12),
-/// widths in [0.2, 5].
-fn kernel(which: usize, width: f64) -> Box<dyn Kernel> {
-    match which {
-        0 => Box::new(Gaussian::new(width).unwrap()),
-        1 => Box::new(PaperGaussian::new(width).unwrap()),
-        2 => Box::new(Laplacian::new(width).unwrap()),
-        3 => Box::new(Cauchy::new(width).unwrap()),
-        4 => Box::new(InverseMultiquadric::new(width).unwrap()),
-        5..=8 => Box::new(TaylorGaussian::new(width, which - 4).unwrap()),
-        9 => Box::new(ReleasedTerm::new(ReleasedKind::Exact, width).unwrap()),
-        10 => Box::new(ReleasedTerm::new(ReleasedKind::First, width).unwrap()),
-        _ => Box::new(ReleasedTerm::new(ReleasedKind::Second, width).unwrap()),
-    }
-}
 
 /// Two vectors of length 1..16 and a split point 0..=len (either part may be empty).
 fn split_pair() -> impl Strategy<Value = (Vec<f64>, Vec<f64>, usize)> {

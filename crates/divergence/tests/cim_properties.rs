@@ -11,19 +11,6 @@ use divergence::{
 };
 use proptest::prelude::*;
 
-/// The positive-definite kernels (indices 0..5) and Taylor orders 1..=4
-/// (indices 5..9), widths in [0.2, 5].
-fn kernel(which: usize, width: f64) -> Box<dyn Kernel> {
-    match which {
-        0 => Box::new(Gaussian::new(width).unwrap()),
-        1 => Box::new(PaperGaussian::new(width).unwrap()),
-        2 => Box::new(Laplacian::new(width).unwrap()),
-        3 => Box::new(Cauchy::new(width).unwrap()),
-        4 => Box::new(InverseMultiquadric::new(width).unwrap()),
-        k => Box::new(TaylorGaussian::new(width, k - 4).unwrap()),
-    }
-}
-
 /// Vectors in [−3, 3]ⁿ, n ∈ 1..16.
 fn wide(n: usize) -> impl Strategy<Value = Vec<f64>> {
     prop::collection::vec(-3.0..3.0f64, n)

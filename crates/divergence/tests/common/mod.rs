@@ -1,7 +1,11 @@
 //! Shared strategies and helpers for the property tests.
 #![allow(dead_code)] // each test file uses a different subset
 
-use divergence::{DiagGaussian, Gaussian};
+use divergence::kernel::{
+    Cauchy, Gaussian as GaussianKernel, InverseMultiquadric, Laplacian, PaperGaussian,
+};
+use divergence::released::{ReleasedKind, ReleasedTerm};
+use divergence::{DiagGaussian, Gaussian, Kernel, TaylorGaussian};
 use nalgebra::{DMatrix, DVector};
 use proptest::prelude::*;
 
@@ -86,4 +90,20 @@ pub fn simpson(f: impl Fn(f64) -> f64, a: f64, b: f64, n: usize) -> f64 {
         s += w * f(a + i as f64 * h);
     }
     s * h / 3.0
+}
+
+/// Kernels by index, for properties that range over them: the positive-definite kernels (0..5), Taylor orders
+/// 1..=4 (5..9) and the released code's three terms (9..12: "CIM", CIM-1, CIM-2).
+pub fn kernel(which: usize, width: f64) -> Box<dyn Kernel> {
+    match which {
+        0 => Box::new(GaussianKernel::new(width).unwrap()),
+        1 => Box::new(PaperGaussian::new(width).unwrap()),
+        2 => Box::new(Laplacian::new(width).unwrap()),
+        3 => Box::new(Cauchy::new(width).unwrap()),
+        4 => Box::new(InverseMultiquadric::new(width).unwrap()),
+        5..=8 => Box::new(TaylorGaussian::new(width, which - 4).unwrap()),
+        9 => Box::new(ReleasedTerm::new(ReleasedKind::Exact, width).unwrap()),
+        10 => Box::new(ReleasedTerm::new(ReleasedKind::First, width).unwrap()),
+        _ => Box::new(ReleasedTerm::new(ReleasedKind::Second, width).unwrap()),
+    }
 }
