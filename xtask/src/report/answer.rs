@@ -109,14 +109,6 @@ pub fn probability_of_improvement(tasks: &[(&[f64], &[f64])]) -> Option<f64> {
     stats::mean(&per_task)
 }
 
-fn quantile(sorted: &[f64], q: f64) -> f64 {
-    let position = q * (sorted.len() - 1) as f64;
-    let below = position.floor() as usize;
-    let above = (below + 1).min(sorted.len() - 1);
-    let weight = position - below as f64;
-    sorted[below] * (1.0 - weight) + sorted[above] * weight
-}
-
 /// [`probability_of_improvement`] with its stratified percentile-bootstrap interval (see the module docs).
 pub fn probability_of_improvement_interval(
     tasks: &[(&[f64], &[f64])],
@@ -157,8 +149,8 @@ pub fn probability_of_improvement_interval(
     let tail = (1.0 - bootstrap.confidence()) / 2.0;
     Some(Interval {
         estimate,
-        lower: quantile(&statistics, tail),
-        upper: quantile(&statistics, 1.0 - tail),
+        lower: stats::quantile_sorted(&statistics, tail),
+        upper: stats::quantile_sorted(&statistics, 1.0 - tail),
     })
 }
 

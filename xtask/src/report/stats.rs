@@ -218,7 +218,7 @@ impl Bootstrap {
 }
 
 /// Quantile `q ∈ [0, 1]` of a sorted, non-empty sample with linear interpolation (NumPy "linear").
-fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
+pub(crate) fn quantile_sorted(sorted: &[f64], q: f64) -> f64 {
     let position = q * (sorted.len() - 1) as f64;
     let below = position.floor() as usize;
     let above = (below + 1).min(sorted.len() - 1);
