@@ -58,6 +58,9 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 }
 
 fn run_folder(args: &Args, dir: &std::path::Path) -> anyhow::Result<()> {
+    // One owner per run folder from the evaluation to the write of eval.json, so that no `train` of the same folder
+    // can finish in between and have its eval.json replaced by this one.
+    let _lock = agents::lock::RunLock::acquire(dir)?;
     let (result, terms) = agents::run::evaluate_run_terms(dir, args.episodes)
         .with_context(|| format!("evaluating {}", dir.display()))?;
     let eval_path = dir.join(agents::run::files::EVAL);
