@@ -237,15 +237,19 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     if !args.summary_only {
         train(args, &variants)?;
     }
-    let roots = if args.summary_from.is_empty() {
-        vec![args.results.clone()]
+    let roots: Vec<PathBuf> = if args.summary_from.is_empty() {
+        // A fresh machine may have no results folder yet, only the committed records.
+        std::iter::once(args.results.clone())
+            .chain(args.records.iter().cloned())
+            .filter(|root| root.is_dir())
+            .collect()
     } else {
         args.summary_from.clone()
     };
     let out = args
         .out
         .clone()
-        .unwrap_or_else(|| args.results.join("report"));
+        .unwrap_or_else(|| args.results.join("ablation"));
     let written = summarise(&roots, &variants, args, &out)?;
     println!("ablation: summary in {} ({} files)", out.display(), written);
     Ok(())
@@ -638,5 +642,99 @@ mod tests {
             .map(|v| v.label)
             .collect();
         assert_eq!(picked, ["paper", "paper@rs"]);
+    }
+
+    /// A finished run with `episodes` training returns 0, 1, 2, … and one update row per episode.
+    fn fake_run(label: &str, seed: u64, det: f64, stoch: f64, episodes: usize) -> Run {
+        use crate::report::load::{EvalSummary, RunKey, Series};
+        let eval = |deterministic: bool, mean: f64| EvalSummary {
+            episodes: 100,
+            deterministic: Some(deterministic),
+            mean,
+            std: 0.0,
+            returns: Vec::new(),
+            saturated: None,
+            other_mode: None,
+        };
+        let mut top = eval(true, det);
+        top.other_mode = Some(Box::new(eval(false, stoch)));
+        let returns: Vec<Option<f64>> = (0..episodes).map(|i| Some(i as f64)).collect();
+        // KL 0.5 on every update but one of 2.0; entropy of σ = 1 in 3 dimensions.
+        let kl: Vec<Option<f64>> = (0..episodes)
+            .map(|i| Some(if i == 3 { 2.0 } else { 0.5 }))
+            .collect();
+        let entropy = 1.5 * (1.0 + (2.0 * std::f64::consts::PI).ln());
+        Run {
+            key: RunKey {
+                profile: label.into(),
+                task: "hopper".into(),
+                algo: "ppo-clip".into(),
+                seed,
+            },
+            dir: PathBuf::new(),
+            info: Some(serde_json::from_str(&format!(
+                r#"{{"profile":"p","task":"hopper","algo":"ppo-clip","seed":{seed},"act_dim":3}}"#
+            ))
+            .unwrap()),
+            eval: Some(top),
+            config: Default::default(),
+            binned: load::Binned {
+                episodes: Some(Series::bin(episodes, &[("return", returns)])),
+                metrics: Some(Series::bin(
+                    episodes,
+                    &[
+                        ("kl_old_new", kl),
+                        ("entropy", vec![Some(entropy); episodes]),
+                    ],
+                )),
+                update_counts: Some(agents::run_record::UpdateCounts {
+                    kl_above_limit: 1,
+                    share_above_claim: 0,
+                }),
+            },
+            record: None,
+        }
+    }
+
+    #[test]
+    fn summary_rows_are_the_hand_computed_numbers() {
+        // Two seeds of one variant, one of another label that must not be counted.
+        let runs = [
+            fake_run("paper@sigma", 0, 100.0, 150.0, 1000),
+            fake_run("paper@sigma", 1, 200.0, 250.0, 1000),
+            fake_run("paper", 0, 1.0, 1.0, 1000),
+        ];
+        let refs: Vec<&Run> = runs.iter().collect();
+        let sigma = *VARIANTS.iter().find(|v| v.label == "paper@sigma").unwrap();
+        let rows = rows(&refs, &[sigma], &["hopper".into()], &["ppo-clip".into()]);
+        assert_eq!(rows.len(), 1);
+        let row = &rows[0];
+        assert_eq!(row.seeds, 2);
+        assert_eq!(row.deterministic, [100.0, 200.0]);
+        assert_eq!(row.stochastic, [150.0, 250.0]);
+        // Returns 0..999 in bins of 5: the bins ending after episode 900 hold 900..999, whose mean is 949.5 (exact
+        // in binary).
+        assert_eq!(row.final_train, [949.5, 949.5]);
+        // Mean KL over 1,000 updates: (999 · 0.5 + 2.0) / 1000 = 0.5015; tolerance for the summation order.
+        assert!(
+            row.mean_kl.iter().all(|k| (k - 0.5015).abs() < 1e-12),
+            "{:?}",
+            row.mean_kl
+        );
+        assert_eq!(row.max_kl, Some(2.0));
+        assert_eq!(row.kl_above_one, (2, 2000));
+        // σ = 1 from the entropy of a unit Gaussian in 3 dimensions (to rounding).
+        assert!(
+            row.final_sigma.iter().all(|s| (s - 1.0).abs() < 1e-12),
+            "{:?}",
+            row.final_sigma
+        );
+        // Mean ± sample sd between seeds: 150 ± 70.7.
+        let md = markdown(&rows);
+        assert!(
+            md.contains("| 150.0 ± 70.7 |") && md.contains("| 200.0 ± 70.7 |"),
+            "{md}"
+        );
+        assert!(md.contains("| 2 of 2000 |"), "{md}");
     }
 }
