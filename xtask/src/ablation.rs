@@ -646,10 +646,10 @@ mod tests {
 
     /// A finished run with `episodes` training returns 0, 1, 2, … and one update row per episode.
     fn fake_run(label: &str, seed: u64, det: f64, stoch: f64, episodes: usize) -> Run {
-        use crate::report::load::{EvalSummary, RunKey, Series};
-        let eval = |deterministic: bool, mean: f64| EvalSummary {
+        use crate::report::load::{EvalResult, RunKey, Series};
+        let eval = |deterministic: bool, mean: f64| EvalResult {
             episodes: 100,
-            deterministic: Some(deterministic),
+            deterministic,
             mean,
             std: 0.0,
             returns: Vec::new(),

@@ -113,15 +113,15 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         println!("resumed and finished {}", out.display());
     }
     println!(
-        "{} {} {} seed {}: {} episodes, {} env steps, {} updates in {:.1} s; eval ({} episodes, {}): {:.2} ± {:.2}",
+        "{} {} {} seed {}: {} episodes, {} env steps, {} updates in {} s; eval ({} episodes, {}): {:.2} ± {:.2}",
         config.profile,
         config.task,
         config.algo,
         config.seed,
-        summary.info.train_episodes,
-        summary.info.env_steps,
-        summary.info.updates,
-        summary.info.wall_time_s,
+        recorded(summary.info.train_episodes),
+        recorded(summary.info.env_steps),
+        recorded(summary.info.updates),
+        recorded(summary.info.wall_time_s.map(|s| format!("{s:.1}"))),
         summary.eval.episodes,
         if summary.eval.deterministic {
             "deterministic"
@@ -132,4 +132,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         summary.eval.std
     );
     Ok(())
+}
+
+/// A run.json count as printed: `?` when an older writer did not record it (an already finished run is reported from
+/// its files).
+fn recorded(value: Option<impl std::fmt::Display>) -> String {
+    value.map_or_else(|| "?".to_owned(), |v| v.to_string())
 }

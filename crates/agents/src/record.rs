@@ -25,32 +25,20 @@ wall_time_s";
 /// The header of `episodes.csv`.
 pub const EPISODES_HEADER: &str = "episode,env_steps,return,length,terminated";
 
-/// Writes `bytes` to `path` atomically: a temporary file in the same folder, fsync, rename, fsync of the folder.
+/// Writes `bytes` to `path` atomically through the workspace's one atomic write, [`nn::checkpoint::write_atomic`]
+/// (temporary file in the same folder, fsync, rename, fsync of the folder); only the error type is translated, so
+/// record files and checkpoints share the same durability guarantee.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = dir.join(format!(".{name}.{}.tmp", std::process::id()));
-    let result = (|| {
-        let mut f = File::create(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        drop(f);
-        std::fs::rename(&tmp, path)?;
-        if let Ok(d) = File::open(dir) {
-            // Directory fsync makes the rename durable; not every filesystem supports it, so a failure is ignored.
-            let _ = d.sync_all();
-        }
-        Ok(())
-    })();
-    result.map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        AgentError::io(path, e)
+    nn::checkpoint::write_atomic(path, bytes).map_err(|e| match e {
+        nn::checkpoint::CheckpointError::Io {
+            path,
+            action,
+            source,
+        } => AgentError::io(
+            path,
+            std::io::Error::new(source.kind(), format!("{action}: {source}")),
+        ),
+        other => AgentError::io(path, std::io::Error::other(other.to_string())),
     })
 }
 
@@ -249,7 +237,13 @@ pub fn truncate_csv(path: &Path, header: &str, keep_rows: u64) -> Result<()> {
     Ok(())
 }
 
-/// `run.json` (run-format contract).
+/// `run.json` (run-format contract), for its writers (training, baselines) and its readers (resume, records, the
+/// report) alike.
+///
+/// Only the run's key is required. Every other field is optional so that files of older writers and baselines
+/// still load (a missing count means "not recorded", which the report treats differently from zero); every writer
+/// of this crate and xtask fills all of them, and `Some(x)` is written exactly as `x` was before the fields became
+/// optional, so files are byte-for-byte what they were.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunInfo {
     /// Profile name.
@@ -261,26 +255,37 @@ pub struct RunInfo {
     /// Seed.
     pub seed: u64,
     /// Observation size.
-    pub obs_dim: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub obs_dim: Option<usize>,
     /// Action size.
-    pub act_dim: usize,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub act_dim: Option<usize>,
     /// MuJoCo version string (`none` for Pendulum).
-    pub mujoco_version: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mujoco_version: Option<String>,
     /// Episode cap (time limit).
-    pub episode_cap: u32,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub episode_cap: Option<u32>,
     /// Training episodes finished.
-    pub train_episodes: u64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub train_episodes: Option<u64>,
     /// Wall time of training (seconds, resumes included).
-    pub wall_time_s: f64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wall_time_s: Option<f64>,
     /// Environment steps done.
-    pub env_steps: u64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub env_steps: Option<u64>,
     /// Updates done.
-    pub updates: u64,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub updates: Option<u64>,
     /// Training finished (the budget was reached).
-    pub finished: bool,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub finished: Option<bool>,
     /// Machine description (`nproc` × CPU model).
-    pub machine: String,
-    /// The profile variant (`reproduce --variant NAME`), absent for the profile itself.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub machine: Option<String>,
+    /// The profile variant (`reproduce --variant NAME`), absent for the profile itself: the run belongs to profile
+    /// `<profile>@<NAME>`, as records label it.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variant: Option<String>,
 }
@@ -295,13 +300,15 @@ pub struct RunInfo {
 pub struct EvalResult {
     /// Number of test episodes.
     pub episodes: u32,
-    /// Mean action (true) or sampled actions.
+    /// Mean action (true) or sampled actions. Files written before the field existed were deterministic.
+    #[serde(default = "written_before_modes")]
     pub deterministic: bool,
     /// Mean return.
     pub mean: f64,
     /// Population standard deviation of the returns.
     pub std: f64,
-    /// Every episode's return.
+    /// Every episode's return (absent in some older files).
+    #[serde(default)]
     pub returns: Vec<f64>,
     /// Share of the action components, over every step of every test episode, at an action bound (within
     /// [`SATURATION_TOLERANCE`] of the range, or beyond it before clipping). Absent in older files and baselines.
@@ -315,6 +322,11 @@ pub struct EvalResult {
 /// An action component within this fraction of its range `high − low` of a bound counts as saturated. 10⁻³ is far
 /// below any exploration noise the profiles use (σ ≥ 10⁻³ of a range of 2) and above `tanh`'s rounding to ±1 in f64.
 pub const SATURATION_TOLERANCE: f64 = 1e-3;
+
+/// Every writer before `deterministic` existed evaluated the mean action.
+fn written_before_modes() -> bool {
+    true
+}
 
 impl EvalResult {
     /// The evaluation of the episode returns `returns`: their mean and population standard deviation (numpy's
@@ -383,6 +395,90 @@ pub fn machine_description() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// One schema for writer and reader: files that lack what older writers and baselines did not write load (the
+    /// former writer-side types refused them: fails before this change), and a full `run.json` is written exactly as
+    /// before the fields became optional (the expected text is what serde_json printed for this value with the
+    /// non-optional fields of main e1ecaf8; compared exactly).
+    #[test]
+    fn run_and_eval_json_read_older_files_and_write_the_same_bytes() {
+        let old: RunInfo = serde_json::from_str(
+            r#"{"profile": "paper", "task": "hopper", "algo": "ppo-clip", "seed": 2}"#,
+        )
+        .unwrap();
+        assert_eq!((old.updates, old.finished, old.variant), (None, None, None));
+        let eval: EvalResult =
+            serde_json::from_str(r#"{"episodes": 3, "mean": 1.5, "std": 0.5, "extra": 1}"#)
+                .unwrap();
+        assert!(eval.deterministic && eval.returns.is_empty());
+        assert_eq!(eval.mode(true).map(|e| e.mean), Some(1.5));
+        assert!(eval.mode(false).is_none());
+
+        let full = RunInfo {
+            profile: "paper".into(),
+            task: "pendulum".into(),
+            algo: "ppo-cim".into(),
+            seed: 7,
+            obs_dim: Some(3),
+            act_dim: Some(1),
+            mujoco_version: Some("none".into()),
+            episode_cap: Some(200),
+            train_episodes: Some(12),
+            wall_time_s: Some(1.25),
+            env_steps: Some(2400),
+            updates: Some(3),
+            finished: Some(true),
+            machine: Some("2 × test".into()),
+            variant: None,
+        };
+        let expected = "{\n  \"profile\": \"paper\",\n  \"task\": \"pendulum\",\n  \"algo\": \"ppo-cim\",\n  \"seed\": 7,\n  \
+            \"obs_dim\": 3,\n  \"act_dim\": 1,\n  \"mujoco_version\": \"none\",\n  \"episode_cap\": 200,\n  \
+            \"train_episodes\": 12,\n  \"wall_time_s\": 1.25,\n  \"env_steps\": 2400,\n  \"updates\": 3,\n  \
+            \"finished\": true,\n  \"machine\": \"2 × test\"\n}";
+        assert_eq!(serde_json::to_string_pretty(&full).unwrap(), expected);
+    }
+
+    /// Every writer shares one atomic write. Threads of one process writing the same file must not share a temporary
+    /// file: the former record writer named it by pid alone, so a second writer truncated the first one's temporary
+    /// file and the first rename took the other's file away (the loser failed with "No such file"). Fails before this
+    /// fix with high probability (it races; 8 threads × 50 writes lost at least one rename on every try here), never
+    /// after. A failed write leaves no temporary file behind and names the target.
+    #[test]
+    fn atomic_writes_from_threads_never_share_a_temporary_file() {
+        let dir = std::env::temp_dir().join(format!("agents-record-atomic-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let target = dir.join("run.json");
+        let contents: Vec<String> = (0..8).map(|t| format!("{t}").repeat(4096 + t)).collect();
+        std::thread::scope(|scope| {
+            for text in &contents {
+                let target = &target;
+                scope.spawn(move || {
+                    for _ in 0..50 {
+                        write_atomic(target, text.as_bytes()).unwrap();
+                    }
+                });
+            }
+        });
+        let last = std::fs::read_to_string(&target).unwrap();
+        assert!(
+            contents.contains(&last),
+            "a torn file of {} bytes",
+            last.len()
+        );
+
+        let as_dir = dir.join("a-folder");
+        std::fs::create_dir_all(&as_dir).unwrap();
+        let err = write_atomic(&as_dir, b"x").unwrap_err();
+        assert!(err.to_string().contains("a-folder"), "{err}");
+        let mut left: Vec<_> = std::fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        left.sort();
+        assert_eq!(left, ["a-folder", "run.json"]);
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
 
     #[test]
     fn truncate_keeps_header_and_rows() {

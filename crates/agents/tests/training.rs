@@ -138,7 +138,7 @@ fn paper_and_released_profiles_run_every_algorithm() {
                 &[("run.budget", "12"), ("eval.episodes", "2")],
             );
             let s = run::train(&cfg, &dir, |_| {}).unwrap();
-            assert_eq!(s.info.train_episodes, 12);
+            assert_eq!(s.info.train_episodes, Some(12));
             assert_metrics_finite(&dir, &format!("{profile} {algo}"));
             for f in [
                 files::CONFIG,

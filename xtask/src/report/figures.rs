@@ -50,18 +50,9 @@ pub trait Figure {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()>;
 }
 
-fn write_atomically(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
-    let tmp = path.with_extension(format!(
-        "{}.tmp",
-        path.extension().and_then(|e| e.to_str()).unwrap_or("out")
-    ));
-    std::fs::write(&tmp, bytes).with_context(|| format!("writing {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("renaming onto {}", path.display()))
-}
-
-/// Writes a text file through a temporary file in the same folder and a rename.
+/// Writes a text file through the workspace's one atomic write (temporary file, fsync, rename, fsync of the folder).
 pub fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
-    write_atomically(path, text.as_bytes())
+    Ok(agents::record::write_atomic(path, text.as_bytes())?)
 }
 
 /// Draws `figure` into `<stem>.png` and `<stem>.svg`; returns both paths.
@@ -80,7 +71,12 @@ pub fn save(figure: &impl Figure, stem: &Path) -> anyhow::Result<[PathBuf; 2]> {
             .with_context(|| format!("drawing {}", png.display()))?;
         root.present().map_err(plot_err)?;
     }
-    std::fs::rename(&png_tmp, &png).with_context(|| format!("renaming onto {}", png.display()))?;
+    // plotters only writes bitmaps to a path, so the drawn file is moved into place through the atomic write, which
+    // also makes it durable; a crash leaves at most a stray `.partial.png`, never a truncated figure.
+    let png_bytes =
+        std::fs::read(&png_tmp).with_context(|| format!("reading {}", png_tmp.display()))?;
+    agents::record::write_atomic(&png, &png_bytes)?;
+    std::fs::remove_file(&png_tmp).with_context(|| format!("removing {}", png_tmp.display()))?;
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();

@@ -172,7 +172,7 @@ pub fn eval_modes(profile: &str, cells: &Cells, runs: &[&Run]) -> String {
                     .filter_map(|e| e.mode(det))
                     .map(|m| m.mean)
                     .collect();
-                let primary = evals.iter().any(|e| e.deterministic.unwrap_or(true) == det);
+                let primary = evals.iter().any(|e| e.deterministic == det);
                 stats::mean(&means).map_or("—".into(), |m| {
                     format!(
                         "{m:.1}{} (n = {})",

@@ -141,79 +141,9 @@ pub enum LoadError {
     },
 }
 
-/// `run.json`. Fields other than the key are optional so that baselines and older writers load;
-/// unknown fields are ignored.
-#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
-pub struct RunInfo {
-    /// Profile.
-    pub profile: String,
-    /// Task.
-    pub task: String,
-    /// Algorithm.
-    pub algo: String,
-    /// Seed.
-    pub seed: u64,
-    /// Observation size.
-    pub obs_dim: Option<usize>,
-    /// Action size.
-    pub act_dim: Option<usize>,
-    /// MuJoCo version string.
-    pub mujoco_version: Option<String>,
-    /// Steps per episode at most.
-    pub episode_cap: Option<u64>,
-    /// Training episodes planned.
-    pub train_episodes: Option<u64>,
-    /// Wall time of the run in seconds.
-    pub wall_time_s: Option<f64>,
-    /// Environment steps taken.
-    pub env_steps: Option<u64>,
-    /// Updates performed.
-    pub updates: Option<u64>,
-    /// Whether training finished.
-    pub finished: Option<bool>,
-    /// Machine description.
-    pub machine: Option<String>,
-    /// The profile variant (`reproduce --variant NAME`): the run belongs to profile `<profile>@<NAME>`, as records label it.
-    #[serde(default)]
-    pub variant: Option<String>,
-}
-
-/// `eval.json`: the evaluation after training in the profile's Table-3 mode, and the other mode when recorded.
-#[derive(Debug, Clone, PartialEq, serde::Deserialize)]
-pub struct EvalSummary {
-    /// Number of evaluation episodes.
-    pub episodes: usize,
-    /// Whether the policy mean was used.
-    #[serde(default)]
-    pub deterministic: Option<bool>,
-    /// Mean return over the evaluation episodes.
-    pub mean: f64,
-    /// Standard deviation of the return over the evaluation episodes, as the run wrote it.
-    pub std: f64,
-    /// The returns, one per episode.
-    #[serde(default)]
-    pub returns: Vec<f64>,
-    /// Share of action components at a bound over the evaluation.
-    #[serde(default)]
-    pub saturated: Option<f64>,
-    /// The evaluation in the other mode (absent in files written before both modes were evaluated).
-    #[serde(default)]
-    pub other_mode: Option<Box<EvalSummary>>,
-}
-
-impl EvalSummary {
-    /// The evaluation in the given mode, if it was run (`deterministic` missing: taken as deterministic, what every
-    /// writer before the field existed did).
-    pub fn mode(&self, deterministic: bool) -> Option<&EvalSummary> {
-        if self.deterministic.unwrap_or(true) == deterministic {
-            Some(self)
-        } else {
-            self.other_mode
-                .as_deref()
-                .filter(|o| o.deterministic.unwrap_or(true) == deterministic)
-        }
-    }
-}
+/// `run.json` and `eval.json` are read with the writer's own types, so a field cannot mean one thing to training
+/// and another to the report; they accept older writers' and baselines' files (see their docs).
+pub use agents::record::{EvalResult, RunInfo};
 
 /// One row of `episodes.csv`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -245,7 +175,7 @@ pub struct Run {
     /// `run.json`, if present.
     pub info: Option<RunInfo>,
     /// `eval.json`, if present: its presence means the run is finished.
-    pub eval: Option<EvalSummary>,
+    pub eval: Option<EvalResult>,
     /// `config.toml` flattened to dotted keys with their values rendered as TOML.
     pub config: BTreeMap<String, String>,
     /// What the report draws and counts: the logs binned as in a record (read from `record.json`, or binned here
@@ -515,15 +445,8 @@ fn run_from_record(dir: &Path, path: &Path, record: RunRecord) -> Result<Run, Lo
         seed: record.info.seed,
     };
     // Through serde, so that a field means the same whether it came from run.json/eval.json or from a record.
-    let info: RunInfo = serde_json::to_value(&record.info)
-        .and_then(serde_json::from_value)
-        .map_err(|e| record_error(path, e))?;
-    let eval: Option<EvalSummary> = record
-        .eval
-        .as_ref()
-        .map(|e| serde_json::to_value(e).and_then(serde_json::from_value))
-        .transpose()
-        .map_err(|e| record_error(path, e))?;
+    let info = record.info;
+    let eval = record.eval;
     let config = record
         .config_toml
         .as_deref()
@@ -803,7 +726,7 @@ mod tests {
     #[test]
     fn json_and_toml_errors_give_positions() {
         let err =
-            parse_json::<EvalSummary>(Path::new("e.json"), "{\"episodes\": 100,\n \"mean\": }")
+            parse_json::<EvalResult>(Path::new("e.json"), "{\"episodes\": 100,\n \"mean\": }")
                 .unwrap_err()
                 .to_string();
         assert!(err.starts_with("e.json:2:"), "{err}");

@@ -4,7 +4,7 @@
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-use super::load::{EvalSummary, Run, RunKey};
+use super::load::{EvalResult, Run, RunKey};
 use super::published::{self, PAPER_ALGOS, PAPER_TASKS};
 use super::significance;
 use super::stats::{Bootstrap, iqm};
@@ -61,9 +61,9 @@ fn run(task: &str, algo: &str, seed: u64, mean: f64) -> Run {
         },
         dir: PathBuf::new(),
         info: None,
-        eval: Some(EvalSummary {
+        eval: Some(EvalResult {
             episodes: 100,
-            deterministic: None,
+            deterministic: true,
             mean,
             std: 1.0,
             returns: Vec::new(),

@@ -591,7 +591,7 @@ mod tests {
     use std::collections::BTreeMap;
     use std::path::PathBuf;
 
-    use super::super::load::{EvalSummary, Run, RunKey};
+    use super::super::load::{EvalResult, Run, RunKey};
     use super::*;
 
     const OFFSETS: [f64; 4] = [-1.0, -0.5, 0.5, 1.0];
@@ -636,9 +636,9 @@ mod tests {
                         },
                         dir: PathBuf::new(),
                         info: None,
-                        eval: Some(EvalSummary {
+                        eval: Some(EvalResult {
                             episodes: 100,
-                            deterministic: None,
+                            deterministic: true,
                             mean,
                             std,
                             returns: Vec::new(),
