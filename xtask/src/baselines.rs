@@ -25,8 +25,11 @@ pub enum Baseline {
 }
 
 impl Baseline {
+    /// Every baseline, in the order grids and reports list them.
+    pub const ALL: [Baseline; 2] = [Baseline::Random, Baseline::Zero];
+
     /// The name used as the "algorithm" folder of the run layout.
-    pub fn name(self) -> &'static str {
+    pub const fn name(self) -> &'static str {
         match self {
             Baseline::Random => "random",
             Baseline::Zero => "zero",
@@ -35,11 +38,7 @@ impl Baseline {
 
     /// Parses `random` or `zero`.
     pub fn from_name(name: &str) -> Option<Baseline> {
-        match name {
-            "random" => Some(Baseline::Random),
-            "zero" => Some(Baseline::Zero),
-            _ => None,
-        }
+        Baseline::ALL.into_iter().find(|b| b.name() == name)
     }
 }
 

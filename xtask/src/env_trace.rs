@@ -19,7 +19,7 @@ use envs::{Env, Task};
 /// Arguments of `cargo xtask env-trace`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Task name (lowercase): swimmer, reacher, hopper, walker2d, ant, humanoid.
+    /// Task name (lowercase), one of the MuJoCo tasks of `envs`' registry.
     #[arg(long)]
     pub task: String,
     /// JSON file with the initial state: {"qpos": [...], "qvel": [...]}.

@@ -10,18 +10,48 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
+use agents::config::Algo;
 use anyhow::{Context, bail};
+use envs::Task;
 
-/// The six MuJoCo tasks of the paper, in the order of its Table 1.
-pub const PAPER_TASKS: [&str; 6] = [
-    "swimmer", "reacher", "hopper", "walker2d", "ant", "humanoid",
-];
+/// The six MuJoCo tasks of the paper, in the order of its Table 1: the names of `envs`' [`Task::MUJOCO`] registry.
+pub const PAPER_TASKS: [&str; Task::MUJOCO.len()] = {
+    let mut names = [""; Task::MUJOCO.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = Task::MUJOCO[i].name();
+        i += 1;
+    }
+    names
+};
 
-/// The five algorithms of the paper's Table 3, in its row order.
-pub const PAPER_ALGOS: [&str; 5] = ["ppo-kl", "ppo-clip", "ppo-cim", "ppo-cim-1", "ppo-cim-2"];
+/// The five algorithms of the paper's Table 3, in its row order: the names of `agents`' [`Algo::TABLE3_ORDER`].
+pub const PAPER_ALGOS: [&str; Algo::TABLE3_ORDER.len()] = {
+    let mut names = [""; Algo::TABLE3_ORDER.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = Algo::TABLE3_ORDER[i].as_str();
+        i += 1;
+    }
+    names
+};
+
+/// Every task a grid may name (`--tasks`): `envs`' whole registry, the paper's six first, then Pendulum.
+pub fn valid_tasks() -> Vec<&'static str> {
+    Task::ALL.iter().map(|t| t.name()).collect()
+}
 
 /// Baseline policies evaluated beside the trained ones (not in the paper; see `docs/REPRODUCTION.md`).
-pub const BASELINES: [&str; 2] = ["random", "zero"];
+/// The names of [`Baseline::ALL`](crate::baselines::Baseline::ALL).
+pub const BASELINES: [&str; crate::baselines::Baseline::ALL.len()] = {
+    let mut names = [""; crate::baselines::Baseline::ALL.len()];
+    let mut i = 0;
+    while i < names.len() {
+        names[i] = crate::baselines::Baseline::ALL[i].name();
+        i += 1;
+    }
+    names
+};
 
 /// One training run of the grid.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -222,6 +252,26 @@ mod tests {
 
     fn names(list: &[&str]) -> Vec<String> {
         list.iter().map(|s| (*s).to_owned()).collect()
+    }
+
+    /// The grid's order decides which shard runs what, and grids sharded with these names are being computed: the
+    /// names read from the registries must be exactly the lists this module held before (main e1ecaf8).
+    #[test]
+    fn the_grid_names_from_the_registries_are_the_former_lists_in_the_papers_order() {
+        assert_eq!(
+            PAPER_TASKS,
+            [
+                "swimmer", "reacher", "hopper", "walker2d", "ant", "humanoid"
+            ]
+        );
+        assert_eq!(
+            PAPER_ALGOS,
+            ["ppo-kl", "ppo-clip", "ppo-cim", "ppo-cim-1", "ppo-cim-2"]
+        );
+        assert_eq!(BASELINES, ["random", "zero"]);
+        let mut with_pendulum = PAPER_TASKS.to_vec();
+        with_pendulum.push("pendulum");
+        assert_eq!(valid_tasks(), with_pendulum);
     }
 
     #[test]

@@ -44,7 +44,7 @@ pub struct Args {
     /// Comma-separated tasks (default: the paper's six MuJoCo tasks; `pendulum` is also accepted).
     #[arg(long)]
     pub tasks: Option<String>,
-    /// Comma-separated algorithms (default: ppo-kl, ppo-clip, ppo-cim, ppo-cim-1, ppo-cim-2).
+    /// Comma-separated algorithms (default: the paper's five, in its Table 3 order).
     #[arg(long)]
     pub algos: Option<String>,
     /// Seeds: a list `0,1,2,3` or a range `0..4` (default: 0..4; quick: 0).
@@ -131,19 +131,15 @@ pub fn prepare(args: &Args) -> anyhow::Result<Prepared> {
     } else {
         args.profile.to_ascii_lowercase()
     };
-    let default_seeds = match profile.as_str() {
-        "paper" | "paper-filled" | "released" | "modern" => "0..4",
-        // A first look: one seed of every task and algorithm.
-        "quick" => "0",
-        other => {
-            bail!(
-                "--profile `{other}` is unknown; valid profiles: {}",
-                agents::profile::PROFILES.join(", ")
-            )
-        }
-    };
-    let mut valid_tasks: Vec<&str> = PAPER_TASKS.to_vec();
-    valid_tasks.push("pendulum");
+    if !agents::profile::PROFILES.contains(&profile.as_str()) {
+        bail!(
+            "--profile `{profile}` is unknown; valid profiles: {}",
+            agents::profile::PROFILES.join(", ")
+        )
+    }
+    // A first look: one seed of every task and algorithm; every protocol profile: the four seeds of its grid.
+    let default_seeds = if profile == "quick" { "0" } else { "0..4" };
+    let valid_tasks = grid::valid_tasks();
     let tasks = match &args.tasks {
         Some(text) => grid::parse_names("--tasks", text, &valid_tasks)?,
         None => PAPER_TASKS.iter().map(|s| (*s).to_owned()).collect(),

@@ -16,14 +16,14 @@ use agents::config::Algo;
 /// Arguments of `cargo xtask train`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Task: swimmer, reacher, hopper, walker2d, ant, humanoid, pendulum.
-    #[arg(long)]
+    /// Task (the help lists `envs`' registry).
+    #[arg(long, help = format!("Task: {}", crate::grid::valid_tasks().join(", ")))]
     pub task: String,
-    /// Algorithm: ppo-clip, ppo-kl, ppo-cim, ppo-cim-1, ppo-cim-2.
-    #[arg(long)]
+    /// Algorithm (the help lists `agents`' registry).
+    #[arg(long, help = format!("Algorithm: {}", agents::config::Algo::names()))]
     pub algo: String,
-    /// Protocol profile: paper, released, modern, quick.
-    #[arg(long, default_value = "paper")]
+    /// Protocol profile (the help lists `agents`' registry).
+    #[arg(long, default_value = "paper", help = format!("Protocol profile: {}", agents::profile::PROFILES.join(", ")))]
     pub profile: String,
     /// Seed of every random stream of the run.
     #[arg(long, default_value_t = 0)]

@@ -88,8 +88,27 @@ impl Algo {
         Algo::PpoCim2,
     ];
 
+    /// Every algorithm in the row order of the paper's Table 3 (PPO-KL first): the order grids, tables and figures
+    /// print. A permutation of [`Algo::ALL`] (`tests/registry.rs` checks it).
+    pub const TABLE3_ORDER: [Algo; 5] = [
+        Algo::PpoKl,
+        Algo::PpoClip,
+        Algo::PpoCim,
+        Algo::PpoCim1,
+        Algo::PpoCim2,
+    ];
+
+    /// Every algorithm's name, comma-separated, for help texts and error messages.
+    pub fn names() -> String {
+        Algo::ALL
+            .iter()
+            .map(|a| a.as_str())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+
     /// The lowercase name (`ppo-cim-1`, ...).
-    pub fn as_str(self) -> &'static str {
+    pub const fn as_str(self) -> &'static str {
         match self {
             Algo::PpoClip => "ppo-clip",
             Algo::PpoKl => "ppo-kl",

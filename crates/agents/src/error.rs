@@ -9,15 +9,16 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum AgentError {
-    /// A profile name that is not one of `paper`, `released`, `modern`, `quick`.
-    #[error("unknown profile `{name}`; valid profiles: paper, released, modern, quick")]
+    /// A profile name that is not one of [`crate::profile::PROFILES`].
+    #[error("unknown profile `{name}`; valid profiles: {}", crate::profile::PROFILES.join(", "))]
     UnknownProfile {
         /// The name given.
         name: String,
     },
-    /// An algorithm name that is not one of the five variants.
+    /// An algorithm name that is not one of [`crate::config::Algo::ALL`].
     #[error(
-        "unknown algorithm `{name}`; valid algorithms: ppo-clip, ppo-kl, ppo-cim, ppo-cim-1, ppo-cim-2"
+        "unknown algorithm `{name}`; valid algorithms: {}",
+        crate::config::Algo::names()
     )]
     UnknownAlgo {
         /// The name given.

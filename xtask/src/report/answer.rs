@@ -32,7 +32,7 @@ use super::stats::{self, Bootstrap, Interval};
 use super::table::Cells;
 
 /// The baselines, as `reproduce` names their folders.
-pub const BASELINES: [&str; 2] = ["random", "zero"];
+pub use crate::grid::BASELINES;
 /// The CIM variants compared against each reference.
 pub const CIM_ALGOS: [&str; 3] = ["ppo-cim", "ppo-cim-1", "ppo-cim-2"];
 /// The references of the probability of improvement.

@@ -2,15 +2,13 @@
 //! action counts, both as printed (Table 1, with its swapped columns) and as they truly are.
 
 /// The six MuJoCo tasks in the paper's order, as run-folder names.
-pub const PAPER_TASKS: [&str; 6] = [
-    "swimmer", "reacher", "hopper", "walker2d", "ant", "humanoid",
-];
+pub use crate::grid::PAPER_TASKS;
 
 /// The five algorithms in the paper's Table 3 order, as run-folder names.
-pub const PAPER_ALGOS: [&str; 5] = ["ppo-kl", "ppo-clip", "ppo-cim", "ppo-cim-1", "ppo-cim-2"];
+pub use crate::grid::PAPER_ALGOS;
 
 /// Baselines that have only `run.json` and `eval.json`.
-pub const BASELINE_ALGOS: [&str; 2] = ["random", "zero"];
+pub use crate::grid::BASELINES as BASELINE_ALGOS;
 
 /// The three proposed variants.
 pub const CIM_ALGOS: [&str; 3] = ["ppo-cim", "ppo-cim-1", "ppo-cim-2"];
