@@ -14,44 +14,35 @@ use agents::config::Algo;
 use anyhow::{Context, bail};
 use envs::Task;
 
+use crate::baselines::Baseline;
+
+/// The names of a registry array, in its order, as a constant (`$name` is the registry's `const fn` naming one entry).
+macro_rules! names_of {
+    ($registry:expr, $name:ident) => {{
+        let mut names = [""; $registry.len()];
+        let mut i = 0;
+        while i < names.len() {
+            names[i] = $registry[i].$name();
+            i += 1;
+        }
+        names
+    }};
+}
+
 /// The six MuJoCo tasks of the paper, in the order of its Table 1: the names of `envs`' [`Task::MUJOCO`] registry.
-pub const PAPER_TASKS: [&str; Task::MUJOCO.len()] = {
-    let mut names = [""; Task::MUJOCO.len()];
-    let mut i = 0;
-    while i < names.len() {
-        names[i] = Task::MUJOCO[i].name();
-        i += 1;
-    }
-    names
-};
+pub const PAPER_TASKS: [&str; Task::MUJOCO.len()] = names_of!(Task::MUJOCO, name);
 
 /// The five algorithms of the paper's Table 3, in its row order: the names of `agents`' [`Algo::TABLE3_ORDER`].
-pub const PAPER_ALGOS: [&str; Algo::TABLE3_ORDER.len()] = {
-    let mut names = [""; Algo::TABLE3_ORDER.len()];
-    let mut i = 0;
-    while i < names.len() {
-        names[i] = Algo::TABLE3_ORDER[i].as_str();
-        i += 1;
-    }
-    names
-};
+pub const PAPER_ALGOS: [&str; Algo::TABLE3_ORDER.len()] = names_of!(Algo::TABLE3_ORDER, as_str);
 
 /// Every task a grid may name (`--tasks`): `envs`' whole registry, the paper's six first, then Pendulum.
 pub fn valid_tasks() -> Vec<&'static str> {
     Task::ALL.iter().map(|t| t.name()).collect()
 }
 
-/// Baseline policies evaluated beside the trained ones (not in the paper; see `docs/REPRODUCTION.md`).
-/// The names of [`Baseline::ALL`](crate::baselines::Baseline::ALL).
-pub const BASELINES: [&str; crate::baselines::Baseline::ALL.len()] = {
-    let mut names = [""; crate::baselines::Baseline::ALL.len()];
-    let mut i = 0;
-    while i < names.len() {
-        names[i] = crate::baselines::Baseline::ALL[i].name();
-        i += 1;
-    }
-    names
-};
+/// Baseline policies evaluated beside the trained ones (not in the paper; see `docs/REPRODUCTION.md`): the names of
+/// [`Baseline::ALL`].
+pub const BASELINES: [&str; Baseline::ALL.len()] = names_of!(Baseline::ALL, name);
 
 /// One training run of the grid.
 #[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
