@@ -237,6 +237,32 @@ pub mod files {
     pub const LOCK: &str = crate::lock::LOCK_FILE;
 }
 
+/// The part of the training loop's state that a checkpoint restores or a fresh start initialises.
+struct Start {
+    env: Box<dyn Env + Send>,
+    agent: Agent,
+    obs_norm: ObsNormalizer,
+    reward_scaler: RewardScaler,
+    train_rng: ChaCha8Rng,
+    updates: u64,
+    episodes: u64,
+    env_steps: u64,
+    wall_offset_s: f64,
+    episode: EpisodeProgress,
+    metrics: CsvAppender,
+    episodes_csv: CsvAppender,
+}
+
+/// What the run does before its first rollout.
+enum FirstStep {
+    /// Resume mid-episode: replay the checkpointed episode's actions.
+    ReplayEpisode,
+    /// Resume of a run checkpointed as finished: nothing to replay.
+    Nothing,
+    /// A fresh run: reset the environment.
+    StartEpisode,
+}
+
 /// The training loop's state.
 struct Runner {
     config: Config,
@@ -609,7 +635,8 @@ pub fn train_with_env(
     };
     let resumed = resume.is_some();
 
-    let mut runner = match resume {
+    // Only what a checkpoint restores differs between a resume and a fresh start; the Runner is built once from it.
+    let (start, first_step) = match resume {
         Some(state) => {
             if state.config_toml != config_toml {
                 return Err(AgentError::Checkpoint {
@@ -651,11 +678,7 @@ pub fn train_with_env(
                 EPISODES_HEADER,
                 state.episode_rows,
             )?;
-            let mut r = Runner {
-                config: config.clone(),
-                config_toml,
-                facts: facts.clone(),
-                out_dir: out_dir.to_owned(),
+            let start = Start {
                 env,
                 agent,
                 obs_norm: state.obs_norm,
@@ -665,20 +688,16 @@ pub fn train_with_env(
                 episodes: state.episodes,
                 env_steps: state.env_steps,
                 wall_offset_s: state.wall_time_s,
-                started: Instant::now(),
                 episode: state.episode,
                 metrics,
                 episodes_csv,
-                last_row: None,
-                last_return: None,
-                obs_raw: Vec::new(),
-                low,
-                high,
             };
-            if !state.finished {
-                r.replay_episode()?;
-            }
-            r
+            let first_step = if state.finished {
+                FirstStep::Nothing
+            } else {
+                FirstStep::ReplayEpisode
+            };
+            (start, first_step)
         }
         None => {
             write_atomic(&config_path, config_toml.as_bytes())?;
@@ -692,11 +711,9 @@ pub fn train_with_env(
             crate::record::truncate_csv(&out_dir.join(files::EPISODES), EPISODES_HEADER, 0)?;
             let mut env = env;
             env.set_rng(EnvRng::from_seed(stream_seed(config.seed, stream::ENV)));
-            let mut r = Runner {
-                config: config.clone(),
-                config_toml,
-                facts: facts.clone(),
-                out_dir: out_dir.to_owned(),
+            let start = Start {
+                env,
+                agent,
                 obs_norm: ObsNormalizer::new(
                     facts.obs_dim,
                     config.normalize.obs,
@@ -707,14 +724,11 @@ pub fn train_with_env(
                     config.advantage.gamma,
                     config.normalize.reward_clip,
                 ),
-                env,
-                agent,
                 train_rng: ChaCha8Rng::seed_from_u64(stream_seed(config.seed, stream::TRAIN)),
                 updates: 0,
                 episodes: 0,
                 env_steps: 0,
                 wall_offset_s: 0.0,
-                started: Instant::now(),
                 episode: EpisodeProgress {
                     start_rng: EnvRng::from_seed(0),
                     actions: Vec::new(),
@@ -723,16 +737,39 @@ pub fn train_with_env(
                 },
                 metrics,
                 episodes_csv,
-                last_row: None,
-                last_return: None,
-                obs_raw: Vec::new(),
-                low,
-                high,
             };
-            r.start_episode();
-            r
+            (start, FirstStep::StartEpisode)
         }
     };
+    let mut runner = Runner {
+        config: config.clone(),
+        config_toml,
+        facts: facts.clone(),
+        out_dir: out_dir.to_owned(),
+        env: start.env,
+        agent: start.agent,
+        obs_norm: start.obs_norm,
+        reward_scaler: start.reward_scaler,
+        train_rng: start.train_rng,
+        updates: start.updates,
+        episodes: start.episodes,
+        env_steps: start.env_steps,
+        wall_offset_s: start.wall_offset_s,
+        started: Instant::now(),
+        episode: start.episode,
+        metrics: start.metrics,
+        episodes_csv: start.episodes_csv,
+        last_row: None,
+        last_return: None,
+        obs_raw: Vec::new(),
+        low,
+        high,
+    };
+    match first_step {
+        FirstStep::ReplayEpisode => runner.replay_episode()?,
+        FirstStep::StartEpisode => runner.start_episode(),
+        FirstStep::Nothing => {}
+    }
 
     let (restored_episodes, restored_env_steps) = (runner.episodes, runner.env_steps);
     let mut rollout = Rollout::new(facts.obs_dim, facts.act_dim);
@@ -763,7 +800,7 @@ pub fn train_with_env(
         runner.last_row = Some(row);
         runner.updates += 1;
         let every = config.run.checkpoint_every;
-        if every > 0 && runner.updates % every == 0 && !runner.finished() {
+        if every > 0 && runner.updates.is_multiple_of(every) && !runner.finished() {
             runner.checkpoint(false)?;
         }
         progress(&Progress {
