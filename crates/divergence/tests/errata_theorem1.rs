@@ -48,6 +48,23 @@ fn theorem1_bound_can_hold_with_some_h_below_one() {
     assert!((theorem1_bound(&pi, &pj) - 1.431_9).abs() < 1e-4);
 }
 
+/// B reads only the marginal variances Σkk, so a full-covariance pair with
+/// correlations gives the same hand value as its diagonal: h = (2/1, 1/4),
+/// B = (ln 2 − 3/4) + (ln 4 + 15/8) = 3 ln 2 + 9/8. Killed mutant (cargo-mutants,
+/// docs/TESTING.md): `Gaussian`'s `log_marginal_variance` returning −1, which
+/// made every full-covariance B zero. Tolerance 1e-12: the only rounding is
+/// two `ln`s of exactly stored diagonals.
+#[test]
+fn theorem1_bound_on_full_covariances_uses_the_marginal_variances() {
+    use divergence::nalgebra::{dmatrix, dvector};
+    let pi = Gaussian::new(dvector![0.0, 1.0], dmatrix![2.0, 0.5; 0.5, 1.0]).unwrap();
+    let pj = Gaussian::new(dvector![3.0, 0.0], dmatrix![1.0, 0.3; 0.3, 4.0]).unwrap();
+    let expected = 3.0 * 2f64.ln() + 1.125;
+    assert!((theorem1_bound(&pi, &pj) - expected).abs() < 1e-12);
+    let (di, dj) = (diag(&[0.0, 1.0], &[2.0, 1.0]), diag(&[3.0, 0.0], &[1.0, 4.0]));
+    assert!((theorem1_bound(&di, &dj) - expected).abs() < 1e-12);
+}
+
 /// The mean term of ΔD depends on Σj itself, not only on h and ‖Δμ‖; B does
 /// not see Δμ at all.
 #[test]
