@@ -425,3 +425,20 @@ fn critic_fits_a_smooth_function() {
         loss_at[299]
     );
 }
+
+/// f′ from the output y: tanh′ = 1 − y², relu′ = 1 for y > 0 and 0 otherwise (−0.0 included), identity′ = 1.
+/// Hand values, all exact in f32 (0.75 = 1 − 0.25; 1 − 0.2·0.2 is the same f32 expression on both sides). Killed
+/// mutant (cargo-mutants, docs/TESTING.md): `derivative_from_output` returning 0.0, which only the doc test saw.
+#[test]
+fn derivative_from_output_matches_the_closed_forms() {
+    assert_eq!(Activation::Tanh.derivative_from_output(0.5), 0.75);
+    assert_eq!(Activation::Tanh.derivative_from_output(-0.5), 0.75);
+    assert_eq!(Activation::Tanh.derivative_from_output(0.0), 1.0);
+    assert_eq!(Activation::Tanh.derivative_from_output(1.0), 0.0);
+    assert_eq!(Activation::Tanh.derivative_from_output(0.2), 1.0 - 0.2f32 * 0.2);
+    assert_eq!(Activation::Relu.derivative_from_output(2.0), 1.0);
+    assert_eq!(Activation::Relu.derivative_from_output(0.0), 0.0);
+    assert_eq!(Activation::Relu.derivative_from_output(-0.0), 0.0);
+    assert_eq!(Activation::Identity.derivative_from_output(-3.0), 1.0);
+    assert_eq!(Activation::Identity.derivative_from_output(0.0), 1.0);
+}

@@ -119,3 +119,17 @@ fn global_norm_clipping_over_several_slices() {
     assert_eq!(d[0], 1.0);
     assert!(clip_grad_norm(&mut c, 0.0).is_err());
 }
+
+/// `config()` hands back the hyperparameters Adam was built with, not the defaults. Killed mutant (cargo-mutants,
+/// docs/TESTING.md): `Adam::config` returning `AdamConfig::default()`, which the checkpoint round trip (default config
+/// on both sides) could not see.
+#[test]
+fn adam_config_returns_the_configured_hyperparameters() {
+    let config = AdamConfig::new(0.8, 0.99, 1e-5).unwrap();
+    let adam = Adam::new(3, config);
+    assert_eq!(*adam.config(), config);
+    assert_eq!(adam.config().beta1(), 0.8);
+    assert_eq!(adam.config().beta2(), 0.99);
+    assert_eq!(adam.config().eps(), 1e-5);
+    assert_ne!(*adam.config(), AdamConfig::default());
+}
