@@ -784,6 +784,20 @@ mod tests {
         assert_eq!(verdict(claim_cim_beats_kl, &c), Verdict::Supported);
     }
 
+    /// The evidence counts every (task, CIM variant) pair compared: 6 tasks × 3 variants = 18, all higher and all
+    /// with lower stds here. Killed mutant (cargo-mutants, docs/TESTING.md): `total += 1` → `-= 1`, which wraps
+    /// in release builds and left every verdict unchanged.
+    #[test]
+    fn cim_beats_kl_evidence_counts_every_pair() {
+        let c = cim_vs_kl(spec(200.0, 1.0));
+        assert_eq!(
+            claim_cim_beats_kl(&c).evidence,
+            format!(
+                "Higher mean with Welch p < {ALPHA}: 18 of 18; lower mean per-seed std (Table 3's ±): 18 of 18."
+            )
+        );
+    }
+
     #[test]
     fn cim_beats_kl_contradicted_when_a_variant_is_significantly_worse() {
         // The defect of issue 13: this read "not confirmed at 5 %", like absent evidence.
