@@ -61,7 +61,10 @@ fn theorem1_bound_on_full_covariances_uses_the_marginal_variances() {
     let pj = Gaussian::new(dvector![3.0, 0.0], dmatrix![1.0, 0.3; 0.3, 4.0]).unwrap();
     let expected = 3.0 * 2f64.ln() + 1.125;
     assert!((theorem1_bound(&pi, &pj) - expected).abs() < 1e-12);
-    let (di, dj) = (diag(&[0.0, 1.0], &[2.0, 1.0]), diag(&[3.0, 0.0], &[1.0, 4.0]));
+    let (di, dj) = (
+        diag(&[0.0, 1.0], &[2.0, 1.0]),
+        diag(&[3.0, 0.0], &[1.0, 4.0]),
+    );
     assert!((theorem1_bound(&di, &dj) - expected).abs() < 1e-12);
 }
 

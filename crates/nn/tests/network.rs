@@ -435,7 +435,10 @@ fn derivative_from_output_matches_the_closed_forms() {
     assert_eq!(Activation::Tanh.derivative_from_output(-0.5), 0.75);
     assert_eq!(Activation::Tanh.derivative_from_output(0.0), 1.0);
     assert_eq!(Activation::Tanh.derivative_from_output(1.0), 0.0);
-    assert_eq!(Activation::Tanh.derivative_from_output(0.2), 1.0 - 0.2f32 * 0.2);
+    assert_eq!(
+        Activation::Tanh.derivative_from_output(0.2),
+        1.0 - 0.2f32 * 0.2
+    );
     assert_eq!(Activation::Relu.derivative_from_output(2.0), 1.0);
     assert_eq!(Activation::Relu.derivative_from_output(0.0), 0.0);
     assert_eq!(Activation::Relu.derivative_from_output(-0.0), 0.0);
