@@ -5,15 +5,14 @@
 //! Synchronisation is by reading the child's stderr line by line (blocking reads), never by sleeping: the budget is
 //! far larger than the test lets either process train, and each process is interrupted by the test itself.
 
+mod common;
+
 use std::io::{BufRead, BufReader};
 use std::path::PathBuf;
 use std::process::{Child, ChildStderr, Command, Stdio};
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("xtask-progress-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch folder");
-    dir
+    common::scratch("progress", name)
 }
 
 /// The fields of a `train` progress line: (budget done, episodes of this process).

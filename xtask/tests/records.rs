@@ -2,20 +2,14 @@
 //! `cargo xtask reproduce --records TREE` counts those runs as finished on a fresh results root, refuses a record
 //! made with another configuration, and names both paths when a record and a raw folder of the same run disagree.
 
+mod common;
+use common::xtask;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn xtask() -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_xtask"));
-    command.env("CI", "true");
-    command
-}
-
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("xtask-records-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch folder");
-    dir
+    common::scratch("records", name)
 }
 
 fn output_text(output: &Output) -> String {

@@ -2,21 +2,14 @@
 //! episodes): every report file appears, a second invocation trains nothing, a killed run resumes to the same
 //! result as an uninterrupted one, and two shards together equal the unsharded grid.
 
+mod common;
+use common::xtask;
+
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-fn xtask() -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_xtask"));
-    // Hidden progress bars, as on CI.
-    command.env("CI", "true");
-    command
-}
-
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("xtask-reproduce-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).expect("scratch folder");
-    dir
+    common::scratch("reproduce", name)
 }
 
 fn run_ok(command: &mut Command) -> Output {

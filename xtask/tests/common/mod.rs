@@ -1,0 +1,21 @@
+//! Helpers shared by the xtask end-to-end tests (each test file is its own crate and uses what it needs).
+
+#![allow(dead_code)]
+
+use std::path::PathBuf;
+use std::process::Command;
+
+/// The built xtask binary, with progress bars hidden as on CI.
+pub fn xtask() -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_xtask"));
+    command.env("CI", "true");
+    command
+}
+
+/// A fresh, empty scratch folder `xtask-<suite>-<pid>-<name>` under the system temp dir.
+pub fn scratch(suite: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("xtask-{suite}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).expect("scratch folder");
+    dir
+}
