@@ -2,9 +2,8 @@
 //! a small fixture's stats.csv against SciPy, and the bootstrap's coverage and stratification.
 
 use std::collections::BTreeMap;
-use std::path::PathBuf;
 
-use super::load::{EvalResult, Run, RunKey};
+use super::load::Run;
 use super::published::{self, PAPER_ALGOS, PAPER_TASKS};
 use super::significance;
 use super::stats::{Bootstrap, iqm};
@@ -52,28 +51,7 @@ fn all_60_table3_numbers_match_the_papers_latex() {
 }
 
 fn run(task: &str, algo: &str, seed: u64, mean: f64) -> Run {
-    Run {
-        key: RunKey {
-            profile: "paper".into(),
-            task: task.into(),
-            algo: algo.into(),
-            seed,
-        },
-        dir: PathBuf::new(),
-        info: None,
-        eval: Some(EvalResult {
-            episodes: 100,
-            deterministic: true,
-            mean,
-            std: 1.0,
-            returns: Vec::new(),
-            saturated: None,
-            other_mode: None,
-        }),
-        config: BTreeMap::new(),
-        binned: Default::default(),
-        record: None,
-    }
+    super::load::finished_run(task, algo, seed, mean, 1.0)
 }
 
 /// The fixture: per-seed mean returns (the same numbers are in the SciPy script quoted below).

@@ -588,10 +588,6 @@ mod tests {
     //! Welch test is significant beyond doubt (t ≈ 173); with spread 100 and centres 1 apart it is not
     //! (t ≈ 0.02).
 
-    use std::collections::BTreeMap;
-    use std::path::PathBuf;
-
-    use super::super::load::{EvalResult, Run, RunKey};
     use super::*;
 
     const OFFSETS: [f64; 4] = [-1.0, -0.5, 0.5, 1.0];
@@ -627,28 +623,13 @@ mod tests {
                     None => vec![(0.0, 1.0)],
                 };
                 for (seed, (mean, std)) in specs.into_iter().enumerate() {
-                    runs.push(Run {
-                        key: RunKey {
-                            profile: "paper".into(),
-                            task: task.into(),
-                            algo: algo.into(),
-                            seed: seed as u64,
-                        },
-                        dir: PathBuf::new(),
-                        info: None,
-                        eval: Some(EvalResult {
-                            episodes: 100,
-                            deterministic: true,
-                            mean,
-                            std,
-                            returns: Vec::new(),
-                            saturated: None,
-                            other_mode: None,
-                        }),
-                        config: BTreeMap::new(),
-                        binned: Default::default(),
-                        record: None,
-                    });
+                    runs.push(crate::report::load::finished_run(
+                        task,
+                        algo,
+                        seed as u64,
+                        mean,
+                        std,
+                    ));
                 }
             }
         }
