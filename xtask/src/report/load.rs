@@ -691,6 +691,34 @@ pub fn load_runs(roots: &[PathBuf]) -> Result<BTreeMap<RunKey, Run>, LoadError> 
     Ok(runs)
 }
 
+/// A finished `paper` run with only a Table-3 evaluation (mean action, 100 episodes): the fixture the report's unit
+/// tests build their cells from.
+#[cfg(test)]
+pub(crate) fn finished_run(task: &str, algo: &str, seed: u64, mean: f64, std: f64) -> Run {
+    Run {
+        key: RunKey {
+            profile: "paper".into(),
+            task: task.into(),
+            algo: algo.into(),
+            seed,
+        },
+        dir: PathBuf::new(),
+        info: None,
+        eval: Some(EvalResult {
+            episodes: 100,
+            deterministic: true,
+            mean,
+            std,
+            returns: Vec::new(),
+            saturated: None,
+            other_mode: None,
+        }),
+        config: BTreeMap::new(),
+        binned: Default::default(),
+        record: None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -743,33 +771,5 @@ mod tests {
         let key = key_from_path(Path::new("/r/paper/hopper/ppo-kl/seed-3")).unwrap();
         assert_eq!(key.to_string(), "paper/hopper/ppo-kl/seed-3");
         assert_eq!(key_from_path(Path::new("seed-x")), None);
-    }
-}
-
-/// A finished `paper` run with only a Table-3 evaluation (mean action, 100 episodes): the fixture the report's unit
-/// tests build their cells from.
-#[cfg(test)]
-pub(crate) fn finished_run(task: &str, algo: &str, seed: u64, mean: f64, std: f64) -> Run {
-    Run {
-        key: RunKey {
-            profile: "paper".into(),
-            task: task.into(),
-            algo: algo.into(),
-            seed,
-        },
-        dir: PathBuf::new(),
-        info: None,
-        eval: Some(EvalResult {
-            episodes: 100,
-            deterministic: true,
-            mean,
-            std,
-            returns: Vec::new(),
-            saturated: None,
-            other_mode: None,
-        }),
-        config: BTreeMap::new(),
-        binned: Default::default(),
-        record: None,
     }
 }
