@@ -48,33 +48,12 @@ enum Task {
 }
 
 /// The commit of the checkout this binary was built from (`-dirty` with uncommitted changes to tracked files), or
-/// `unknown` outside a git checkout: what every record written by this process names as its code version.
-fn code_version() -> String {
-    let git = |args: &[&str]| {
-        std::process::Command::new("git")
-            .args(args)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_owned())
-    };
-    match git(&["rev-parse", "HEAD"]) {
-        Some(commit) if !commit.is_empty() => {
-            let dirty = git(&["status", "--porcelain", "--untracked-files=no"])
-                .is_some_and(|s| !s.is_empty());
-            if dirty {
-                format!("{commit}-dirty")
-            } else {
-                commit
-            }
-        }
-        _ => "unknown".to_owned(),
-    }
-}
+/// `unknown` outside a git checkout (baked in by `build.rs`): what every record this process writes names as the code
+/// that trained its run.
+const BUILD_COMMIT: &str = env!("PPO_CIM_BUILD_COMMIT");
 
 fn main() -> anyhow::Result<()> {
-    agents::run_record::set_code_version(code_version());
+    agents::run_record::set_code_version(BUILD_COMMIT.to_owned());
     match Cli::parse().task {
         Task::Reproduce(args) => reproduce::run(&args),
         Task::Ablation(args) => ablation::run(&args),

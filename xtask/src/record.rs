@@ -5,12 +5,17 @@
 //! `cargo xtask reproduce --records` read). When the run's `eval.json` predates evaluation in both modes, the missing
 //! mode is evaluated from the final checkpoint, after checking that re-evaluating the Table-3 mode reproduces
 //! `eval.json` exactly; `eval.json` itself is never rewritten. An existing record that disagrees is an error.
+//!
+//! The record names the code that trained the run, not this converter: the `code_version` of the record the trainer
+//! wrote in the run folder (record version ≥ 2, which bakes in the build's commit), or `unknown` when there is none or
+//! it is a version-1 record (which named the checkout's `HEAD` at write time, not the build). This converter's commit
+//! goes in `recorded_by`.
 
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 
-use agents::run_record::{RECORD_FILE, RunRecord};
+use agents::run_record::{RECORD_FILE, RunRecord, code_version};
 
 /// Arguments of `cargo xtask record`.
 #[derive(Debug, clap::Args)]
@@ -46,6 +51,8 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 pub fn record_of_finished(dir: &Path, variant: Option<String>) -> anyhow::Result<RunRecord> {
     let mut record = RunRecord::from_run_dir(dir, variant)
         .with_context(|| format!("reading the run folder {}", dir.display()))?;
+    record.code_version = trainer_code_version(dir)?;
+    record.recorded_by = Some(code_version());
     let Some(eval) = &record.eval else {
         bail!("{}: no eval.json, the run is not finished", dir.display());
     };
@@ -65,6 +72,20 @@ pub fn record_of_finished(dir: &Path, variant: Option<String>) -> anyhow::Result
         record.eval = Some(both);
     }
     Ok(record)
+}
+
+/// The code version the trainer recorded in `dir/record.json`, when it is evidence (see the module docs).
+fn trainer_code_version(dir: &Path) -> anyhow::Result<String> {
+    let path = dir.join(RECORD_FILE);
+    if !path.is_file() {
+        return Ok("unknown".to_owned());
+    }
+    let trained = RunRecord::read(&path)?;
+    Ok(if trained.version >= 2 {
+        trained.code_version
+    } else {
+        "unknown".to_owned()
+    })
 }
 
 fn write_record(

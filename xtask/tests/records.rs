@@ -40,6 +40,18 @@ fn run_err(command: &mut Command) -> String {
     String::from_utf8_lossy(&output.stderr).into_owned()
 }
 
+/// `git rev-parse HEAD` of this checkout, or none outside git (then the binary records `unknown`).
+fn git_head() -> Option<String> {
+    let out = Command::new("git")
+        .args(["rev-parse", "HEAD"])
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .ok()?;
+    out.status
+        .success()
+        .then(|| String::from_utf8_lossy(&out.stdout).trim().to_owned())
+}
+
 /// One Pendulum PPO-Clip run of 3 episodes plus the two baselines, into `results`, reading `records`.
 fn grid(results: &Path, records: Option<&Path>, episodes: &str) -> Vec<String> {
     let mut args: Vec<String> = [
@@ -93,11 +105,26 @@ fn reproduce_continues_from_records_and_refuses_disagreements() {
     }
     run_ok(&mut record);
     let recorded = tree.join("paper/pendulum/ppo-clip/seed-0/record.json");
+    let json = |p: &Path| -> serde_json::Value {
+        serde_json::from_str(&std::fs::read_to_string(p).expect("record")).expect("json")
+    };
+    let (mut in_tree, own) = (json(&recorded), json(&runs[0].join("record.json")));
+    // The trainer names the commit it was built from; the converter keeps that and adds its own as `recorded_by`.
+    if let Some(head) = git_head() {
+        let trained_by = own["code_version"].as_str().expect("a code version");
+        assert!(trained_by.starts_with(&head), "{trained_by} vs HEAD {head}");
+    }
+    assert!(own.get("recorded_by").is_none(), "the trainer wrote it");
+    assert_eq!(in_tree["code_version"], own["code_version"]);
     assert_eq!(
-        std::fs::read_to_string(&recorded).expect("record"),
-        std::fs::read_to_string(runs[0].join("record.json")).expect("record"),
-        "the tree's record is the run's own"
+        in_tree["recorded_by"], own["code_version"],
+        "converted by the same build"
     );
+    in_tree
+        .as_object_mut()
+        .expect("an object")
+        .remove("recorded_by");
+    assert_eq!(in_tree, own, "otherwise the tree's record is the run's own");
 
     // A fresh results root with the records: nothing to train, and the report is rebuilt from the records.
     let fresh = scratch("fresh");
@@ -186,6 +213,13 @@ fn record_adds_the_missing_mode_of_an_old_eval_json_and_refuses_one_it_cannot_re
         serde_json::from_str(&std::fs::read_to_string(&eval_path).expect("eval.json"))
             .expect("json");
     assert_eq!(after, old, "eval.json is not rewritten");
+    // Without the trainer's record nothing says which code trained the run: not the converter's commit.
+    assert_eq!(record["code_version"], "unknown");
+    assert!(
+        record["recorded_by"].is_string(),
+        "{}",
+        record["recorded_by"]
+    );
 
     // An eval.json that the final checkpoint does not reproduce cannot get a second mode.
     std::fs::remove_file(run.join("record.json")).expect("remove the record");

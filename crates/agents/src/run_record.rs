@@ -27,8 +27,10 @@ use crate::run::files;
 pub const RECORD_FILE: &str = "record.json";
 /// The `format` tag of a record.
 pub const RECORD_FORMAT: &str = "ppo-cim-run-record";
-/// The newest record version this code writes and reads.
-pub const RECORD_VERSION: u32 = 1;
+/// The newest record version this code writes and reads. Version 2: `code_version` is the commit the training binary
+/// was built from, and `recorded_by` names a converter. Version 1 named the checkout's `HEAD` when the record was
+/// written, which is not necessarily the code that ran; a version-1 record's `code_version` is no evidence.
+pub const RECORD_VERSION: u32 = 2;
 /// At most this many bins per logged series: 200 points draw a learning curve as finely as a page shows it.
 pub const MAX_BINS: usize = 200;
 /// Per-update KL (either direction) above this counts as a trust-region failure in the health flags.
@@ -39,7 +41,7 @@ pub const SHARE_CLAIM: f64 = 0.9;
 static CODE_VERSION: OnceLock<String> = OnceLock::new();
 
 /// Sets the code version (git commit) recorded by every record this process writes; the first call wins. `xtask`
-/// calls it at start-up with `git rev-parse HEAD` of its own checkout.
+/// calls it at start-up with the commit it was built from.
 pub fn set_code_version(version: String) {
     let _ = CODE_VERSION.set(version);
 }
@@ -160,8 +162,14 @@ pub struct RunRecord {
     /// A label that sets this run apart from the profile's own runs (an ablation's reading), or none.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variant: Option<String>,
-    /// Git commit of the code that wrote the record (`-dirty` when the checkout had changes), or `unknown`.
+    /// Git commit the binary that trained the run was built from (`-dirty` when that checkout had changes), or
+    /// `unknown`. A run resumed from a checkpoint names the build that finished it; the golden-result test
+    /// (`crates/agents/tests/golden_results.rs`) is what shows that builds between two commits train identically.
     pub code_version: String,
+    /// The commit of the converter (`cargo xtask record`) when it, not the trainer, wrote this record; none when
+    /// the trainer did.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub recorded_by: Option<String>,
     /// `run.json`.
     pub info: RunInfo,
     /// `config.toml` verbatim (configuration and `[facts]`); none for baselines.
@@ -289,7 +297,9 @@ pub fn bin_metrics(path: &Path, text: &str) -> Result<(Series, UpdateCounts)> {
 
 impl RunRecord {
     /// The record of a run folder (`run.json` required; `config.toml`, `eval.json` and the two CSVs when present),
-    /// labelled `variant` (default: `run.json`'s), with this process's [`code_version`].
+    /// labelled `variant` (default: `run.json`'s), with this process's [`code_version`]: the record its trainer writes.
+    /// A converter of a folder trained by another process sets [`RunRecord::code_version`] and
+    /// [`RunRecord::recorded_by`] afterwards (`cargo xtask record`).
     pub fn from_run_dir(dir: &Path, variant: Option<String>) -> Result<Self> {
         let info: RunInfo = read_json(&dir.join(files::RUN))?;
         let eval_path = dir.join(files::EVAL);
@@ -318,6 +328,7 @@ impl RunRecord {
             // caller gives another.
             variant: variant.or_else(|| info.variant.clone()),
             code_version: code_version(),
+            recorded_by: None,
             info,
             config_toml,
             eval,

@@ -161,7 +161,9 @@ fn a_record_round_trips_and_matches_its_raw_folder() {
         err.contains("bad.json") && err.contains("not a run record"),
         "{err}"
     );
-    std::fs::write(&bad, text.replacen("\"version\":1", "\"version\":99", 1)).unwrap();
+    let this_version = format!("\"version\":{}", agents::run_record::RECORD_VERSION);
+    assert!(text.contains(&this_version), "the record names its version");
+    std::fs::write(&bad, text.replacen(&this_version, "\"version\":99", 1)).unwrap();
     let err = RunRecord::read(&bad).unwrap_err().to_string();
     assert!(err.contains("version 99"), "{err}");
     std::fs::remove_dir_all(&dir).unwrap();
