@@ -1,0 +1,135 @@
+//! A run's configuration as a run folder records it: `config.toml` (the configuration and its `[facts]`), reading
+//! it back, comparing it with a requested configuration, and resolving a configuration from a profile and overrides.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+
+use envs::Task;
+
+use crate::config::{Algo, Config};
+use crate::error::{AgentError, Result};
+use crate::profile::TaskFacts;
+
+use super::files;
+
+/// What `config.toml` records beside the configuration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Facts {
+    /// Observation size.
+    pub obs_dim: usize,
+    /// Action size.
+    pub act_dim: usize,
+    /// MuJoCo version string (`none` for Pendulum).
+    pub mujoco_version: String,
+}
+
+/// Facts about `task` from `envs` (for profile resolution).
+pub fn task_facts(task: &str) -> Result<TaskFacts> {
+    let t = parse_task(task)?;
+    let spec = t.spec();
+    Ok(TaskFacts {
+        max_episode_steps: spec.max_episode_steps as u32,
+        n_actions: spec.act_dim,
+    })
+}
+
+pub(super) fn parse_task(task: &str) -> Result<Task> {
+    task.parse::<Task>().map_err(|e| AgentError::UnknownTask {
+        name: task.to_owned(),
+        reason: e.to_string(),
+    })
+}
+
+/// `config.toml` text: the configuration, then the `[facts]` table.
+pub fn config_file_text(config: &Config, facts: &Facts) -> String {
+    let mut text = config.to_toml_string();
+    let facts_toml = toml::to_string(facts).unwrap_or_default();
+    text.push_str("\n[facts]\n");
+    text.push_str(&facts_toml);
+    text
+}
+
+/// Reads a run folder's `config.toml`.
+pub fn read_config_file(path: &Path) -> Result<(Config, Option<Facts>)> {
+    let text = std::fs::read_to_string(path).map_err(|e| AgentError::io(path, e))?;
+    let bad = |reason: String| AgentError::RunFolder {
+        path: path.to_owned(),
+        reason,
+    };
+    let mut table: toml::Table = text
+        .parse()
+        .map_err(|e: toml::de::Error| bad(e.message().to_owned()))?;
+    let facts = match table.remove("facts") {
+        Some(v) => Some(v.try_into::<Facts>().map_err(|e| bad(e.to_string()))?),
+        None => None,
+    };
+    let config: Config = toml::Value::Table(table)
+        .try_into()
+        .map_err(|e: toml::de::Error| bad(e.message().to_owned()))?;
+    Ok((config, facts))
+}
+
+/// Checks that the run folder `dir`'s recorded `config.toml` is `config`: [`AgentError::ConfigMismatch`] names the
+/// first differing dotted key with both values. Returns the recorded facts. Used before training into a folder and
+/// before `reproduce` reuses a finished run, so that no result is ever reused under another configuration.
+pub fn check_recorded_config(dir: &Path, config: &Config) -> Result<Option<Facts>> {
+    let (stored, facts) = read_config_file(&dir.join(files::CONFIG))?;
+    match stored.first_difference(config) {
+        Some((key, stored, requested)) => Err(AgentError::ConfigMismatch {
+            dir: dir.to_owned(),
+            key,
+            stored,
+            requested,
+        }),
+        None => Ok(facts),
+    }
+}
+
+/// Resolves a profile for a task and algorithm, applies a TOML file and `--set` overrides in that order, and
+/// validates the result: the configuration `cargo xtask train` runs.
+pub fn resolve_config(
+    profile: &str,
+    task: &str,
+    algo: Algo,
+    seed: u64,
+    config_file: Option<&Path>,
+    sets: &[(String, String)],
+) -> Result<Config> {
+    let facts = task_facts(task)?;
+    let mut config = crate::profile::resolve(profile, task, algo, seed, facts)?;
+    // An override of what the flags name would train one run under another's name (and folder).
+    let contradiction = |config: &Config, source_name: &str| -> Result<()> {
+        let checks = [
+            ("task", config.task.clone(), "--task", task.to_owned()),
+            ("algo", config.algo.to_string(), "--algo", algo.to_string()),
+            ("seed", config.seed.to_string(), "--seed", seed.to_string()),
+            (
+                "profile",
+                config.profile.clone(),
+                "--profile",
+                profile.to_owned(),
+            ),
+        ];
+        match checks.into_iter().find(|(_, set, _, given)| set != given) {
+            Some((key, overridden, flag, given)) => Err(AgentError::Contradiction {
+                key: key.to_owned(),
+                overridden,
+                source_name: source_name.to_owned(),
+                flag: flag.to_owned(),
+                given,
+            }),
+            None => Ok(()),
+        }
+    };
+    if let Some(path) = config_file {
+        config.apply_toml_file(path)?;
+        contradiction(&config, &path.display().to_string())?;
+    }
+    for (k, v) in sets {
+        config.apply_set(k, v)?;
+        contradiction(&config, "--set")?;
+    }
+    config.validate()?;
+    Ok(config)
+}

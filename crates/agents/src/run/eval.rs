@@ -1,0 +1,274 @@
+//! Evaluation: test episodes of a policy with frozen observation statistics, in the profile's Table-3 mode and the
+//! other mode, from evaluation streams independent of training; and evaluation of a run folder's final checkpoint.
+
+use std::path::Path;
+
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+
+use nn::SingleScratch;
+
+use envs::{Env, EnvRng};
+
+use crate::config::Config;
+use crate::episode_terms::{EpisodeAccumulator, EpisodeTerms};
+use crate::error::{AgentError, Result};
+use crate::lock::RunLock;
+use crate::normalizer::ObsNormalizer;
+use crate::policy::Policy;
+use crate::record::EvalResult;
+use crate::trainer::sample_action;
+
+use super::config_file::read_config_file;
+use super::folder::{files, load_state};
+use super::runner::clip_to_box;
+use super::{EnvFactory, default_env, streams};
+
+/// Runs `episodes` test episodes of `policy` (frozen observation statistics), with the evaluation seed streams of
+/// `config.seed` (independent of training). Deterministic: the mean action; otherwise sampled actions. Actions are
+/// clipped to the box as in training when `policy.clip_actions`.
+pub fn evaluate(
+    config: &Config,
+    policy: &Policy,
+    obs_norm: &ObsNormalizer,
+    episodes: u32,
+    deterministic: bool,
+) -> Result<EvalResult> {
+    evaluate_in(
+        config,
+        default_env(config)?,
+        policy,
+        obs_norm,
+        episodes,
+        deterministic,
+        None,
+    )
+}
+
+/// [`evaluate`] in the Table-3 mode `config.eval.deterministic` (the top level of the result, bit-identical to an
+/// evaluation in that mode alone) and then in the other mode (`other_mode`). Both modes reset a fresh environment
+/// from the same evaluation stream, so they face the same initial states; the stochastic mode draws its action noise
+/// from the evaluation-actions stream, which the deterministic mode never touches.
+pub fn evaluate_both(
+    config: &Config,
+    policy: &Policy,
+    obs_norm: &ObsNormalizer,
+    episodes: u32,
+) -> Result<EvalResult> {
+    evaluate_both_in(
+        config,
+        &|| default_env(config),
+        policy,
+        obs_norm,
+        episodes,
+        None,
+    )
+}
+
+pub(super) fn evaluate_both_in(
+    config: &Config,
+    make_env: &EnvFactory<'_>,
+    policy: &Policy,
+    obs_norm: &ObsNormalizer,
+    episodes: u32,
+    mut terms: Option<&mut Vec<EpisodeTerms>>,
+) -> Result<EvalResult> {
+    let primary = config.eval.deterministic;
+    let mut eval = evaluate_in(
+        config,
+        make_env()?,
+        policy,
+        obs_norm,
+        episodes,
+        primary,
+        terms.as_deref_mut(),
+    )?;
+    let other = evaluate_in(
+        config,
+        make_env()?,
+        policy,
+        obs_norm,
+        episodes,
+        !primary,
+        terms,
+    )?;
+    eval.other_mode = Some(Box::new(other));
+    Ok(eval)
+}
+
+fn evaluate_in(
+    config: &Config,
+    mut env: Box<dyn Env + Send>,
+    policy: &Policy,
+    obs_norm: &ObsNormalizer,
+    episodes: u32,
+    deterministic: bool,
+    mut terms: Option<&mut Vec<EpisodeTerms>>,
+) -> Result<EvalResult> {
+    env.set_rng(EnvRng::from_seed(streams::stream_seed(
+        config.seed,
+        streams::EVAL_ENV,
+    )));
+    let mut rng =
+        ChaCha8Rng::seed_from_u64(streams::stream_seed(config.seed, streams::EVAL_ACTIONS));
+    let n = policy.n_actions();
+    let (low, high) = (
+        env.action_space().low().to_vec(),
+        env.action_space().high().to_vec(),
+    );
+    let mut scratch = SingleScratch::for_network(policy.net());
+    let mut obs_raw = Vec::new();
+    let mut obs = vec![0.0f32; env.observation_space().dim()];
+    let (mut mean, mut log_std, mut action) = (vec![0.0; n], vec![0.0; n], vec![0.0; n]);
+    // Capacity capped: `episodes` is user input, and a huge count must fail as slowly as it runs, not abort here.
+    let mut returns = Vec::with_capacity((episodes as usize).min(1 << 16));
+    let (mut saturated, mut components) = (0u64, 0u64);
+    let tolerance: Vec<f64> = low
+        .iter()
+        .zip(&high)
+        .map(|(l, h)| crate::record::SATURATION_TOLERANCE * (h - l))
+        .collect();
+    for episode in 0..episodes {
+        obs_raw.clear();
+        obs_raw.extend_from_slice(env.reset(None));
+        let mut ret = 0.0;
+        let mut detail = terms
+            .is_some()
+            .then(|| EpisodeAccumulator::new(deterministic, episode));
+        loop {
+            obs_norm.apply(&obs_raw, &mut obs);
+            policy.act(&obs, &mut scratch, &mut mean, &mut log_std)?;
+            if let Some(d) = detail.as_mut() {
+                d.add_log_std(&log_std);
+            }
+            if deterministic {
+                action.copy_from_slice(&mean);
+            } else {
+                sample_action(&mut rng, &mean, &log_std, &mut action);
+            }
+            let mut saturated_now = 0;
+            for (((a, l), h), t) in action.iter().zip(&low).zip(&high).zip(&tolerance) {
+                saturated_now += u64::from(*a <= l + t || *a >= h - t);
+            }
+            saturated += saturated_now;
+            components += n as u64;
+            if let Some(d) = detail.as_mut() {
+                d.add_saturation(saturated_now, n as u64);
+            }
+            if config.policy.clip_actions {
+                clip_to_box(&mut action, &low, &high);
+            }
+            let step = env
+                .step(&action)
+                .map_err(|e| AgentError::Env(e.to_string()))?;
+            if !step.reward.is_finite() {
+                return Err(AgentError::NonFiniteEnv {
+                    what: "reward (evaluation)".into(),
+                    value: step.reward,
+                    env_step: 0,
+                    episode: u64::from(episode),
+                });
+            }
+            ret += step.reward;
+            if let Some(d) = detail.as_mut() {
+                d.add_step(&step);
+            }
+            obs_raw.clear();
+            obs_raw.extend_from_slice(step.obs);
+            if step.terminated || step.truncated {
+                break;
+            }
+        }
+        returns.push(ret);
+        if let (Some(sink), Some(d)) = (terms.as_deref_mut(), detail) {
+            sink.push(d.finish());
+        }
+        crate::fault::reached(crate::fault::Point::Eval);
+    }
+    let mut result = EvalResult::from_returns(returns, deterministic);
+    result.saturated = Some(saturated as f64 / components.max(1) as f64);
+    Ok(result)
+}
+
+/// A run folder's configuration and the policy of its last checkpoint.
+struct SavedRun {
+    config: Config,
+    policy: Policy,
+    obs_norm: ObsNormalizer,
+    /// Held while the saved run is evaluated, when asked for.
+    _lock: Option<RunLock>,
+}
+
+impl SavedRun {
+    /// Reads `run_dir`'s configuration and checkpoint; refuses a zero `--episodes` after both have been read.
+    fn open(run_dir: &Path, locked: bool, episodes: Option<u32>) -> Result<Self> {
+        let (config, _) = read_config_file(&run_dir.join(files::CONFIG))?;
+        // A run being trained has a checkpoint that is replaced under us; refuse rather than evaluate a moving target.
+        let lock = if locked {
+            Some(RunLock::acquire(run_dir)?)
+        } else {
+            None
+        };
+        let state = load_state(&run_dir.join(files::CHECKPOINT))?;
+        if episodes == Some(0) {
+            return Err(AgentError::out_of_range("--episodes", 0, "an integer ≥ 1"));
+        }
+        let mut policy = state.policy;
+        policy.after_load();
+        Ok(Self {
+            config,
+            policy,
+            obs_norm: state.obs_norm,
+            _lock: lock,
+        })
+    }
+}
+
+/// Evaluates the policy saved in a run folder (its final `checkpoint.bin`) over `episodes` test episodes.
+pub fn evaluate_run(run_dir: &Path, episodes: u32, deterministic: bool) -> Result<EvalResult> {
+    let saved = SavedRun::open(run_dir, true, Some(episodes))?;
+    evaluate(
+        &saved.config,
+        &saved.policy,
+        &saved.obs_norm,
+        episodes,
+        deterministic,
+    )
+}
+
+/// [`evaluate_run`] in both modes with the run's own test-episode count: what `eval.json` holds for a run trained
+/// with evaluation in both modes (the top level in the Table-3 mode, bit-identical to the one written after
+/// training).
+/// `episodes` overrides the count (`None`: the run's `eval.episodes`).
+pub fn evaluate_run_both(run_dir: &Path, episodes: Option<u32>) -> Result<EvalResult> {
+    let saved = SavedRun::open(run_dir, true, episodes)?;
+    let episodes = episodes.unwrap_or(saved.config.eval.episodes);
+    evaluate_both(&saved.config, &saved.policy, &saved.obs_norm, episodes)
+}
+
+/// [`evaluate_run_both`], also returning every test episode of both modes broken down (Table-3 mode first): the
+/// returns are those of [`evaluate_run_both`], bit for bit. Diagnostics only: it takes no lock.
+pub fn evaluate_run_terms(
+    run_dir: &Path,
+    episodes: Option<u32>,
+) -> Result<(EvalResult, Vec<EpisodeTerms>)> {
+    let saved = SavedRun::open(run_dir, false, episodes)?;
+    let episodes = episodes.unwrap_or(saved.config.eval.episodes);
+    let mut terms = Vec::with_capacity(2 * episodes as usize);
+    let eval = evaluate_both_in(
+        &saved.config,
+        &|| default_env(&saved.config),
+        &saved.policy,
+        &saved.obs_norm,
+        episodes,
+        Some(&mut terms),
+    )?;
+    Ok((eval, terms))
+}
+
+/// The final actor parameters of a run folder (its checkpoint), for inspection and tests.
+pub fn load_policy(run_dir: &Path) -> Result<Policy> {
+    let mut p = load_state(&run_dir.join(files::CHECKPOINT))?.policy;
+    p.after_load();
+    Ok(p)
+}

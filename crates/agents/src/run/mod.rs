@@ -1,0 +1,226 @@
+//! A whole training run in a run folder: collection, updates, CSVs, checkpoints, resume, evaluation.
+//!
+//! One file per job: `streams` (the derived random streams), `config_file` (`config.toml`, resolving a
+//! configuration), `folder` (the run-folder file names and the checkpoint payload), `runner` (the training loop over
+//! a fresh or restored state) and `eval` (evaluation of a policy or a run folder). This module drives them in
+//! [`train_with_env`].
+//!
+//! [`train`] is what `cargo xtask train` and `cargo xtask reproduce` call. It writes the run-folder contract
+//! (`config.toml`, `metrics.csv`, `episodes.csv`, `checkpoint.bin`, `run.json`, then `eval.json` last) and resumes
+//! when the folder holds an unfinished run of the same configuration.
+//!
+//! **Random streams.** Every stream derives from the run's seed by SplitMix64 with a distinct stream number:
+//! network initialisation, the training RNG (action noise, minibatch shuffles; checkpointed), the environment's
+//! reset stream (the env's own ChaCha8 RNG, seeded once and checkpointed), and — independent of all of these — the
+//! evaluation environment and evaluation action noise. Same seed and config ⇒ identical files (apart from
+//! wall-time columns) on the same machine.
+//!
+//! **Checkpoints and the environment.** Checkpoints are taken right after an update (every
+//! `run.checkpoint_every` updates and at the end). Under the episode-triggered profiles that is an episode
+//! boundary; under `rollout` batching it can be mid-episode. Rather than serialising simulator state, the
+//! checkpoint stores the env RNG as it was *before the current episode's reset* and the actions taken in the
+//! episode so far; resuming resets with that RNG and replays the actions, which reproduces the simulator state
+//! exactly because the simulators are deterministic. Observation statistics are restored from the checkpoint, not
+//! re-updated during the replay.
+
+use std::path::{Path, PathBuf};
+
+use envs::Env;
+
+use crate::config::Config;
+use crate::error::{AgentError, Result};
+use crate::lock::RunLock;
+use crate::record::{EvalResult, RunInfo, read_json, write_json};
+
+mod config_file;
+mod eval;
+mod folder;
+mod runner;
+mod streams;
+
+pub use config_file::{
+    Facts, check_recorded_config, config_file_text, read_config_file, resolve_config, task_facts,
+};
+pub use eval::{
+    evaluate, evaluate_both, evaluate_run, evaluate_run_both, evaluate_run_terms, load_policy,
+};
+pub use folder::{CHECKPOINT_KIND, checkpoint_finished, files};
+pub use streams::stream_seed;
+
+use config_file::parse_task;
+use eval::evaluate_both_in;
+use folder::load_state;
+use runner::{FirstStep, LoopState, Runner};
+
+/// Reported to the progress callback after every update.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Progress {
+    /// Updates done.
+    pub updates: u64,
+    /// Training episodes finished.
+    pub episodes: u64,
+    /// Environment steps done.
+    pub env_steps: u64,
+    /// Fraction of the budget done, in [0, 1].
+    pub fraction: f64,
+    /// Return of the most recent finished episode.
+    pub last_return: Option<f64>,
+    /// Wall time of this process so far (seconds).
+    pub elapsed_s: f64,
+    /// Training episodes restored from the checkpoint when this process started (0 for a fresh run): a rate or an
+    /// ETA counts `episodes - restored_episodes` against `elapsed_s`, so a resumed run does not look faster.
+    pub restored_episodes: u64,
+    /// Environment steps restored from the checkpoint when this process started (0 for a fresh run).
+    pub restored_env_steps: u64,
+}
+
+/// What [`train`] returns.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RunSummary {
+    /// The run folder.
+    pub out_dir: PathBuf,
+    /// `run.json`'s content.
+    pub info: RunInfo,
+    /// `eval.json`'s content.
+    pub eval: EvalResult,
+    /// Whether this call resumed an earlier, interrupted run.
+    pub resumed: bool,
+    /// Whether the run was already finished (nothing was trained).
+    pub already_finished: bool,
+}
+
+/// Trains the run `config` describes in `out_dir` (created if needed), calling `progress` after every update.
+///
+/// - A folder with `eval.json` and the same configuration is a finished run: nothing is trained, its summary is
+///   returned.
+/// - A folder with `checkpoint.bin` and the same configuration is resumed; the CSVs are cut back to the checkpoint's
+///   row counts so no row is duplicated.
+/// - A folder whose `config.toml` differs from `config` is refused with [`AgentError::ConfigMismatch`].
+/// - A NaN loss stops the run with [`AgentError::NonFiniteLoss`] (update index, last metrics row); the last good
+///   checkpoint is kept.
+pub fn train(
+    config: &Config,
+    out_dir: &Path,
+    progress: impl FnMut(&Progress),
+) -> Result<RunSummary> {
+    train_with_env(config, out_dir, &|| default_env(config), progress)
+}
+
+/// An environment factory: called once for training and once for evaluation.
+pub type EnvFactory<'a> = dyn Fn() -> Result<Box<dyn Env + Send>> + 'a;
+
+/// [`train`] with environments from `make_env` instead of `envs::make_with_limit(config.task, episode_cap)`, e.g. a
+/// wrapped or custom task. The factory must build the same (deterministic) environment each time; `config.task`
+/// still names the run and must be a registered task.
+pub fn train_with_env(
+    config: &Config,
+    out_dir: &Path,
+    make_env: &EnvFactory<'_>,
+    progress: impl FnMut(&Progress),
+) -> Result<RunSummary> {
+    config.validate()?;
+    let task = parse_task(&config.task)?;
+    let env = make_env()?;
+    let low = env.action_space().low().to_vec();
+    let high = env.action_space().high().to_vec();
+    let facts = Facts {
+        obs_dim: env.observation_space().dim(),
+        act_dim: env.action_space().dim(),
+        mujoco_version: task.mujoco_version(),
+    };
+    std::fs::create_dir_all(out_dir).map_err(|e| AgentError::io(out_dir, e))?;
+    // Held until this function returns: a second process on the folder would replace the CSVs under this one.
+    let _lock = RunLock::acquire(out_dir)?;
+    if let Some(finished) = finished_run(out_dir, config, &facts)? {
+        return Ok(finished);
+    }
+    let config_toml = config_file_text(config, &facts);
+    let checkpoint_path = out_dir.join(files::CHECKPOINT);
+    let resumed = checkpoint_path.exists();
+    let (state, first_step) = if resumed {
+        let checkpoint = load_state(&checkpoint_path)?;
+        LoopState::resume(
+            checkpoint,
+            &checkpoint_path,
+            config,
+            &config_toml,
+            &facts,
+            out_dir,
+            env,
+        )?
+    } else {
+        let state = LoopState::fresh(config, &config_toml, &facts, out_dir, env, &low, &high)?;
+        (state, FirstStep::StartEpisode)
+    };
+    let mut runner = Runner::new(
+        config,
+        config_toml,
+        &facts,
+        out_dir,
+        low,
+        high,
+        state,
+        first_step,
+    )?;
+    runner.train(progress)?;
+    let (info, policy, obs_norm) = runner.finish()?;
+    write_json(&out_dir.join(files::RUN), &info)?;
+    let eval = evaluate_both_in(
+        config,
+        make_env,
+        policy,
+        obs_norm,
+        config.eval.episodes,
+        None,
+    )?;
+    write_json(&out_dir.join(files::EVAL), &eval)?;
+    // After eval.json: a crash in between leaves a finished run without a record, which `cargo xtask record`
+    // writes later from the same files.
+    crate::run_record::RunRecord::from_run_dir(out_dir, None)?.write(out_dir)?;
+    Ok(RunSummary {
+        out_dir: out_dir.to_owned(),
+        info,
+        eval,
+        resumed,
+        already_finished: false,
+    })
+}
+
+/// The summary of `out_dir` when it holds a finished run of `config` (its `eval.json` exists), `None` when there is
+/// nothing or an unfinished run of `config`; an error when its `config.toml` or facts are another run's.
+fn finished_run(out_dir: &Path, config: &Config, facts: &Facts) -> Result<Option<RunSummary>> {
+    if !out_dir.join(files::CONFIG).exists() {
+        return Ok(None);
+    }
+    let stored_facts = check_recorded_config(out_dir, config)?;
+    if let Some(sf) = stored_facts
+        && &sf != facts
+    {
+        return Err(AgentError::ConfigMismatch {
+            dir: out_dir.to_owned(),
+            key: "facts".into(),
+            stored: format!("{sf:?}"),
+            requested: format!("{facts:?}"),
+        });
+    }
+    let eval_path = out_dir.join(files::EVAL);
+    if !eval_path.exists() {
+        return Ok(None);
+    }
+    let info: RunInfo = read_json(&out_dir.join(files::RUN))?;
+    let eval: EvalResult = read_json(&eval_path)?;
+    Ok(Some(RunSummary {
+        out_dir: out_dir.to_owned(),
+        info,
+        eval,
+        resumed: false,
+        already_finished: true,
+    }))
+}
+
+/// The environment [`train`] and the evaluation functions use: the registered task under the run's episode cap.
+fn default_env(config: &Config) -> Result<Box<dyn Env + Send>> {
+    let task = parse_task(&config.task)?;
+    envs::make_with_limit(task, config.run.episode_cap as usize)
+        .map_err(|e| AgentError::Env(e.to_string()))
+}

@@ -1,0 +1,25 @@
+//! The run's random streams: every stream derives from the run seed by SplitMix64 with its own stream number, so
+//! adding a consumer of randomness to one stream never shifts the numbers another stream draws.
+
+/// Network initialisation (actor first, then critic).
+pub(super) const INIT: u64 = 1;
+/// Training action noise and minibatch shuffles (checkpointed).
+pub(super) const TRAIN: u64 = 2;
+/// The training environment's reset stream (checkpointed).
+pub(super) const ENV: u64 = 3;
+/// The evaluation environment's resets.
+pub(super) const EVAL_ENV: u64 = 4;
+/// The stochastic evaluation mode's action noise.
+pub(super) const EVAL_ACTIONS: u64 = 5;
+
+fn splitmix64(mut x: u64) -> u64 {
+    x = x.wrapping_add(0x9E37_79B9_7F4A_7C15);
+    x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+    x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+    x ^ (x >> 31)
+}
+
+/// The seed of stream `stream` of a run seeded with `seed`.
+pub fn stream_seed(seed: u64, stream: u64) -> u64 {
+    splitmix64(seed ^ splitmix64(stream.wrapping_mul(0xD1B5_4A32_D192_ED03)))
+}
