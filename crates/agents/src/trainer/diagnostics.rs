@@ -1,0 +1,128 @@
+//! The diagnostics of one update, on the full batch after its last step: KL both ways (and so ΔD_KL), the
+//! Theorem-1 bound, the surrogate, the clip fraction, the entropy and CIM² in both spaces. They are only recorded:
+//! nothing here feeds back into training except KL(old‖new), which PPO-KL's β rule and the early stop read.
+
+use divergence::batch::{DiagBatch, kl_diag_batch};
+use divergence::{DiagGaussian, theorem1_bound};
+
+use crate::error::{AgentError, Result};
+use crate::objective::Coefficient;
+use crate::objective::cim_penalty::{KernelDebug, outputs_cim_squared, params_squared_distance};
+use crate::policy::{Policy, entropy, log_prob};
+
+use super::OldPolicy;
+
+/// The diagnostics of one update (one `metrics.csv` row without the counters).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UpdateStats {
+    /// Mean r·A over the batch after the update.
+    pub surrogate: f64,
+    /// Batch mean KL(old‖new).
+    pub kl_old_new: f64,
+    /// Batch mean KL(new‖old).
+    pub kl_new_old: f64,
+    /// Batch mean Theorem-1 bound B(old, new).
+    pub theorem1_bound: f64,
+    /// CIM² between θ_old and θ.
+    pub cim2_params: f64,
+    /// Element-wise CIM² on (μ, σ).
+    pub cim2_outputs: f64,
+    /// The coefficient used in this update.
+    pub coefficient: Coefficient,
+    /// Mean entropy after the update.
+    pub entropy: f64,
+    /// Mean value loss over the critic steps.
+    pub value_loss: f64,
+    /// Explained variance of the pre-update values.
+    pub explained_variance: f64,
+    /// Fraction with |r − 1| > ε.
+    pub clip_fraction: f64,
+    /// Actor steps taken (less than planned after a KL early stop).
+    pub actor_steps: u32,
+}
+
+/// What [`diagnose`] measures on the full batch (the part of [`UpdateStats`] that depends on the new policy).
+pub(super) struct BatchDiagnostics {
+    pub(super) surrogate: f64,
+    pub(super) kl_old_new: f64,
+    pub(super) kl_new_old: f64,
+    pub(super) theorem1_bound: f64,
+    pub(super) cim2_params: f64,
+    pub(super) cim2_outputs: f64,
+    pub(super) entropy: f64,
+    pub(super) clip_fraction: f64,
+}
+
+/// The diagnostics of the new policy's outputs `mean`, `log_std` on the batch (`actions`, T × n) against `old`,
+/// with the surrogate on the batch-normalised advantages and CIM² under `kernel`, whatever the objective.
+#[allow(clippy::too_many_arguments)]
+pub(super) fn diagnose(
+    n: usize,
+    actions: &[f64],
+    old: &OldPolicy,
+    mean: &[f64],
+    log_std: &[f64],
+    adv_batch_norm: &[f64],
+    clip_epsilon: f64,
+    kernel: &dyn KernelDebug,
+    policy: &Policy,
+    policy_old: &Policy,
+) -> Result<BatchDiagnostics> {
+    let t_len = adv_batch_norm.len();
+    let kl_old_new = mean_kl(n, &old.mean, &old.log_std, mean, log_std)?;
+    let kl_new_old = mean_kl(n, mean, log_std, &old.mean, &old.log_std)?;
+    let mut bound_sum = 0.0;
+    let mut surrogate = 0.0;
+    let mut clipped = 0usize;
+    let mut entropy_sum = 0.0;
+    for (t, (&old_log_prob, &adv)) in old.log_prob.iter().zip(adv_batch_norm).enumerate() {
+        let r = t * n..(t + 1) * n;
+        let div = |e: divergence::Error| AgentError::Divergence(e.to_string());
+        let p = DiagGaussian::from_mean_log_std(
+            old.mean[r.clone()].to_vec(),
+            old.log_std[r.clone()].to_vec(),
+        )
+        .map_err(div)?;
+        let q =
+            DiagGaussian::from_mean_log_std(mean[r.clone()].to_vec(), log_std[r.clone()].to_vec())
+                .map_err(div)?;
+        bound_sum += theorem1_bound(&p, &q);
+        let lp = log_prob(&actions[r.clone()], &mean[r.clone()], &log_std[r.clone()]);
+        let ratio = (lp - old_log_prob).exp();
+        surrogate += ratio * adv;
+        if (ratio - 1.0).abs() > clip_epsilon {
+            clipped += 1;
+        }
+        entropy_sum += entropy(&log_std[r]);
+    }
+    let tf = t_len as f64;
+    let d2 = params_squared_distance(&policy.param_parts(), &policy_old.param_parts())?;
+    let cim2_params = kernel.cim_squared_at(d2);
+    let cim2_outputs = outputs_cim_squared(kernel, mean, log_std, &old.mean, &old.log_std);
+    Ok(BatchDiagnostics {
+        surrogate: surrogate / tf,
+        kl_old_new,
+        kl_new_old,
+        theorem1_bound: bound_sum / tf,
+        cim2_params,
+        cim2_outputs,
+        entropy: entropy_sum / tf,
+        clip_fraction: clipped as f64 / tf,
+    })
+}
+
+/// Batch mean of KL(p‖q) over rows of n action dimensions.
+pub(super) fn mean_kl(
+    n: usize,
+    p_mean: &[f64],
+    p_log_std: &[f64],
+    q_mean: &[f64],
+    q_log_std: &[f64],
+) -> Result<f64> {
+    let div = |e: divergence::Error| AgentError::Divergence(e.to_string());
+    let p = DiagBatch::new(n, p_mean, p_log_std).map_err(div)?;
+    let q = DiagBatch::new(n, q_mean, q_log_std).map_err(div)?;
+    let mut kl = vec![0.0; p.batch_size()];
+    kl_diag_batch(&p, &q, &mut kl).map_err(div)?;
+    Ok(kl.iter().sum::<f64>() / kl.len() as f64)
+}
