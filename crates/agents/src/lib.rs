@@ -1,6 +1,7 @@
 //! PPO-Clip, PPO-KL, PPO-CIM, PPO-CIM-1 and PPO-CIM-2 under three named protocols, with run folders, metrics and
 //! resumable checkpoints.
 //!
+//! - [`algo`]: the algorithm registry ([`algo::Algo`], also `config::Algo`).
 //! - [`config`]: the complete configuration of a run, `--set key=value` / TOML overrides, validation.
 //! - [`profile`]: the `paper`, `released` and `modern` profiles, every value with its source.
 //! - [`policy`]: the diagonal-Gaussian policy over an `nn` actor (three σ parametrisations) and the critic.
@@ -27,11 +28,13 @@
 #![deny(missing_docs)]
 
 pub mod advantage;
+pub mod algo;
 pub mod config;
 pub mod episode_terms;
 mod error;
 pub mod fault;
 pub mod lock;
+mod named_enum;
 pub mod normalizer;
 pub mod objective;
 pub mod policy;

@@ -102,7 +102,8 @@ fn setup(algo: Algo, std: StdParam, space: CimSpace, form: CimForm, seed: u64) -
 
 /// The loss at the policy's current parameters, and optionally the analytic gradient (network part, log-std part).
 fn loss(s: &Setup, policy: &mut Policy, want_grad: bool) -> (f64, Vec<f64>, Vec<f64>) {
-    let mut obj = objective::build(&s.config).unwrap();
+    let mut obj =
+        objective::build(s.config.algo, &s.config.clip, &s.config.kl, &s.config.cim).unwrap();
     let mut cache = ForwardCache::new();
     let mut mean = vec![0.0; B * N];
     let mut log_std = vec![0.0; B * N];
@@ -286,7 +287,8 @@ fn parameter_space_penalty_is_divergence_cim_squared() {
     let theta_old: Vec<f32> = s.old.param_parts().concat();
     let k = divergence::kernel::Gaussian::new(s.config.cim.sigma).unwrap();
     let expected = s.config.cim.alpha * divergence::cim_squared(&k, &theta, &theta_old).unwrap();
-    let mut obj = objective::build(&s.config).unwrap();
+    let mut obj =
+        objective::build(s.config.algo, &s.config.clip, &s.config.kl, &s.config.cim).unwrap();
     let mut mean = vec![0.0; B * N];
     let mut log_std = vec![0.0; B * N];
     s.policy

@@ -28,9 +28,10 @@ fn every_algorithm_has_a_name_a_table_row_and_an_objective_under_every_profile_a
                 let config = agents::run::resolve_config(profile, task.name(), algo, 0, None, &[])
                     .unwrap_or_else(|e| panic!("{profile}/{}/{algo}: {e}", task.name()));
                 assert_eq!((config.task.as_str(), config.algo), (task.name(), algo));
-                agents::objective::build(&config).unwrap_or_else(|e| {
-                    panic!("{profile}/{}/{algo}: no objective: {e}", task.name())
-                });
+                agents::objective::build(config.algo, &config.clip, &config.kl, &config.cim)
+                    .unwrap_or_else(|e| {
+                        panic!("{profile}/{}/{algo}: no objective: {e}", task.name())
+                    });
             }
         }
     }

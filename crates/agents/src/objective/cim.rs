@@ -14,8 +14,9 @@
 
 use divergence::kernel::{Cauchy, Gaussian, InverseMultiquadric, Laplacian, PaperGaussian};
 
-use super::cim_penalty::{CimConfig, KernelDebug, ReleasedKind, ReleasedTerm, invalid_sigma};
-use crate::config::{CimForm, KernelName};
+use super::cim_penalty::{
+    CimConfig, CimForm, KernelDebug, KernelName, ReleasedKind, ReleasedTerm, invalid_sigma,
+};
 use crate::error::Result;
 
 /// PPO-CIM's kernel: `cim.kernel` of width `cim.sigma`, or the released code's inverted term.

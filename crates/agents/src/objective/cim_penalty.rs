@@ -22,8 +22,46 @@ use serde::{Deserialize, Serialize};
 pub use divergence::released::{ReleasedKind, ReleasedTerm};
 
 use super::{Coefficient, Objective, ObjectiveValue, PolicyBatch, PolicyGrads, add_surrogate};
-use crate::config::{CimForm, CimSpace, KernelName};
 use crate::error::{AgentError, Result};
+use crate::named_enum::named_enum;
+
+named_enum!(
+    /// Kernel of the CIM penalty (all from `divergence::kernel`).
+    KernelName, "cim.kernel", {
+        /// Gaussian with the standard constant 1/(√(2π)σ).
+        Gaussian => "gaussian",
+        /// Gaussian with the paper's printed constant 1/√(2πσ) (Eq. gkernel; errata §3).
+        PaperGaussian => "paper-gaussian",
+        /// Laplacian exp(−‖Δ‖/σ).
+        Laplacian => "laplacian",
+        /// Cauchy 1/(1 + ‖Δ‖²/σ²).
+        Cauchy => "cauchy",
+        /// Inverse multiquadric 1/√(‖Δ‖² + σ²).
+        InverseMultiquadric => "inverse-multiquadric",
+    }
+);
+
+named_enum!(
+    /// Where the CIM penalty is measured.
+    CimSpace, "cim.space", {
+        /// On the actor's flat parameter vector θ vs θ_old (the paper, Eq. CIMe).
+        Params => "params",
+        /// Element-wise on the policy outputs (μ(s), σ(s)) vs the old ones, mean over batch × 2·n_actions
+        /// (the released code).
+        Outputs => "outputs",
+    }
+);
+
+named_enum!(
+    /// Which formula the CIM variants use.
+    CimForm, "cim.form", {
+        /// The correct forms: CIM² = κ(0) − κ(d²), and the κ(0)-scaled Taylor terms of the Gaussian kernel.
+        Correct => "correct",
+        /// The released code's terms with x = δ²/2: CIM-1 = x (no kernel constant), CIM-2 = κ0·(x − x²/2),
+        /// CIM = κ0·exp(−x/σ²) — the kernel value itself, which *rewards* moving away. Reproduction only.
+        AsReleased => "as-released",
+    }
+);
 
 /// PPO-CIM, PPO-CIM-1, PPO-CIM-2 (the kernel and σ are also used for the `cim2_*` diagnostics of every algo).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -23,8 +23,20 @@ use divergence::batch::{DiagBatch, DiagGradOut, kl_diag_batch_grad_q};
 use serde::{Deserialize, Serialize};
 
 use super::{Coefficient, Objective, ObjectiveValue, PolicyBatch, PolicyGrads, add_surrogate};
-use crate::config::BetaRule;
 use crate::error::{AgentError, Result};
+use crate::named_enum::named_enum;
+
+named_enum!(
+    /// The adaptive-β rule of PPO-KL (errata §7).
+    BetaRule, "kl.rule", {
+        /// The paper: β/2 if KL < d_targ/1.5, 1.5·β if KL > 1.5·d_targ.
+        Paper => "paper",
+        /// Schulman et al. 2017 §4: β/2 if KL < d_targ/1.5, 2·β if KL > 1.5·d_targ.
+        Ppo => "ppo",
+        /// RLlib: 0.5·β if KL < 0.5·d_targ, 1.5·β if KL > 2·d_targ.
+        Rllib => "rllib",
+    }
+);
 
 /// PPO-KL.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

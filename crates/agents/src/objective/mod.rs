@@ -30,11 +30,11 @@ pub mod cim_penalty;
 pub mod clip;
 pub mod kl;
 
-pub use cim_penalty::{CimConfig, CimObjective};
+pub use cim_penalty::{CimConfig, CimForm, CimObjective, CimSpace, KernelName};
 pub use clip::ClipConfig;
-pub use kl::KlConfig;
+pub use kl::{BetaRule, KlConfig};
 
-use crate::config::{Algo, Config};
+use crate::algo::Algo;
 use crate::error::{AgentError, Result};
 use crate::policy::log_prob;
 
@@ -218,14 +218,21 @@ pub fn add_surrogate(
     total * inv_b
 }
 
-/// Builds the objective the configuration names.
-pub fn build(config: &Config) -> Result<Box<dyn Objective>> {
-    Ok(match config.algo {
-        Algo::PpoClip => Box::new(clip::PpoClip::new(&config.clip)?),
-        Algo::PpoKl => Box::new(kl::PpoKl::new(&config.kl)?),
-        Algo::PpoCim => Box::new(CimObjective::from_config(&config.cim, cim::kernel)?),
-        Algo::PpoCim1 => Box::new(CimObjective::from_config(&config.cim, cim1::kernel)?),
-        Algo::PpoCim2 => Box::new(CimObjective::from_config(&config.cim, cim2::kernel)?),
+/// Builds the objective of `algo` from its section of the configuration (`config.clip`, `config.kl` or
+/// `config.cim`; the others are not read). It takes the sections rather than the whole [`crate::config::Config`],
+/// which holds them, so that this module does not depend on the configuration module.
+pub fn build(
+    algo: Algo,
+    clip: &ClipConfig,
+    kl: &KlConfig,
+    cim: &CimConfig,
+) -> Result<Box<dyn Objective>> {
+    Ok(match algo {
+        Algo::PpoClip => Box::new(clip::PpoClip::new(clip)?),
+        Algo::PpoKl => Box::new(kl::PpoKl::new(kl)?),
+        Algo::PpoCim => Box::new(CimObjective::from_config(cim, cim::kernel)?),
+        Algo::PpoCim1 => Box::new(CimObjective::from_config(cim, cim1::kernel)?),
+        Algo::PpoCim2 => Box::new(CimObjective::from_config(cim, cim2::kernel)?),
     })
 }
 
@@ -236,8 +243,8 @@ mod tests {
     use divergence::released::{ReleasedKind, ReleasedTerm};
 
     use super::cim_penalty::{CimConfig, CimObjective, KernelChoice};
+    use super::{CimForm, CimSpace, KernelName};
     use super::{cim, cim1, cim2};
-    use crate::config::{CimForm, CimSpace, KernelName};
     use crate::error::AgentError;
 
     fn config(kernel: KernelName, form: CimForm) -> CimConfig {

@@ -106,7 +106,7 @@ impl Agent {
         log_std_adam: Adam,
         critic_adam: Adam,
     ) -> Result<Self> {
-        let objective = objective::build(config)?;
+        let objective = objective::build(config.algo, &config.clip, &config.kl, &config.cim)?;
         let diag_kernel = kernel_from_name(config.cim.kernel, config.cim.sigma)?;
         let extra_param_grads = [
             vec![0.0; policy.net().n_params()],

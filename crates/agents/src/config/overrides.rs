@@ -1,0 +1,215 @@
+//! Overrides on the TOML form of a configuration: `--set key=value` with dotted keys, a TOML document of any subset
+//! of the keys, and the first difference between two configurations (what a refused reuse of a run folder names).
+
+use std::path::Path;
+
+use crate::error::{AgentError, Result};
+
+use super::Config;
+
+/// Keys that a configuration may lack: they are written to `config.toml` only when set, so that adding them changed
+/// no existing run's recorded configuration. `--set` accepts them although the serialised table has no such entry.
+pub const OPTIONAL_FLOAT_KEYS: &[&str] = &["kl.beta_min", "kl.beta_max"];
+
+fn parse_set_value(raw: &str) -> toml::Value {
+    // A bare word such as `gaussian` is not valid TOML; treat anything unparsable as a string.
+    let doc = format!("v = {raw}");
+    match doc.parse::<toml::Table>() {
+        Ok(mut t) => t
+            .remove("v")
+            .unwrap_or_else(|| toml::Value::String(raw.to_owned())),
+        Err(_) => toml::Value::String(raw.to_owned()),
+    }
+}
+
+fn first_difference(
+    a: &toml::Value,
+    b: &toml::Value,
+    prefix: &str,
+) -> Option<(String, String, String)> {
+    match (a, b) {
+        (toml::Value::Table(ta), toml::Value::Table(tb)) => {
+            let mut keys: Vec<&String> = ta.keys().chain(tb.keys()).collect();
+            keys.sort();
+            keys.dedup();
+            for k in keys {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                match (ta.get(k), tb.get(k)) {
+                    (Some(x), Some(y)) => {
+                        if let Some(d) = first_difference(x, y, &key) {
+                            return Some(d);
+                        }
+                    }
+                    (x, y) => {
+                        let show = |v: Option<&toml::Value>| {
+                            v.map_or("<absent>".to_owned(), |v| v.to_string())
+                        };
+                        return Some((key, show(x), show(y)));
+                    }
+                }
+            }
+            None
+        }
+        _ if a == b => None,
+        _ => Some((prefix.to_owned(), a.to_string(), b.to_string())),
+    }
+}
+
+impl Config {
+    fn from_table(table: toml::Table, key: &str, source_name: &str) -> Result<Self> {
+        let text = toml::to_string(&table).map_err(|e| AgentError::BadValue {
+            key: key.to_owned(),
+            source_name: source_name.to_owned(),
+            reason: e.to_string(),
+        })?;
+        toml::from_str::<Config>(&text).map_err(|e| {
+            let reason = e.message().to_owned();
+            if reason.contains("unknown field") {
+                AgentError::UnknownKey {
+                    key: key.to_owned(),
+                    source_name: source_name.to_owned(),
+                    reason,
+                }
+            } else {
+                AgentError::BadValue {
+                    key: key.to_owned(),
+                    source_name: source_name.to_owned(),
+                    reason,
+                }
+            }
+        })
+    }
+
+    /// Sets one dotted key (`cim.sigma`, `optim.actor_lr`, `run.budget`) from its textual value.
+    ///
+    /// The value is read as a TOML value (`0.5`, `true`, `[64, 64]`), or as a string when it is not one
+    /// (`gaussian`). An integer given for a float field is accepted.
+    pub fn apply_set(&mut self, key: &str, raw_value: &str) -> Result<()> {
+        let mut table = self.to_table();
+        let parts: Vec<&str> = key.split('.').collect();
+        if parts.iter().any(|p| p.is_empty()) {
+            return Err(AgentError::UnknownKey {
+                key: key.to_owned(),
+                source_name: "--set".to_owned(),
+                reason: "empty key segment".to_owned(),
+            });
+        }
+        let mut node = &mut table;
+        for part in &parts[..parts.len() - 1] {
+            match node.get_mut(*part) {
+                Some(toml::Value::Table(t)) => node = t,
+                _ => {
+                    return Err(AgentError::UnknownKey {
+                        key: key.to_owned(),
+                        source_name: "--set".to_owned(),
+                        reason: format!("`{part}` is not a configuration section"),
+                    });
+                }
+            }
+        }
+        let leaf = parts[parts.len() - 1];
+        let mut value = parse_set_value(raw_value);
+        match node.get(leaf) {
+            None if OPTIONAL_FLOAT_KEYS.contains(&key) => {
+                if let toml::Value::Integer(i) = value {
+                    value = toml::Value::Float(i as f64);
+                }
+            }
+            None => {
+                return Err(AgentError::UnknownKey {
+                    key: key.to_owned(),
+                    source_name: "--set".to_owned(),
+                    reason: format!("no field `{leaf}` here; fields: {}", {
+                        let mut k: Vec<&str> = node.keys().map(String::as_str).collect();
+                        k.sort_unstable();
+                        k.join(", ")
+                    }),
+                });
+            }
+            Some(toml::Value::Table(_)) => {
+                return Err(AgentError::BadValue {
+                    key: key.to_owned(),
+                    source_name: "--set".to_owned(),
+                    reason: "this is a section; set one of its fields".to_owned(),
+                });
+            }
+            // Keep float fields floats so the recorded file reads `sigma = 1.0`.
+            Some(toml::Value::Float(_)) => {
+                if let toml::Value::Integer(i) = value {
+                    value = toml::Value::Float(i as f64);
+                }
+            }
+            // A numeric-looking value for a string field (`task = 1`) stays a string.
+            Some(toml::Value::String(_)) => {
+                if !matches!(value, toml::Value::String(_)) {
+                    value = toml::Value::String(raw_value.to_owned());
+                }
+            }
+            Some(_) => {}
+        }
+        node.insert(leaf.to_owned(), value);
+        *self = Self::from_table(table, key, "--set")?;
+        Ok(())
+    }
+
+    /// Overrides fields from a TOML document: any subset of the config's keys, nested as in `config.toml`.
+    pub fn apply_toml_str(&mut self, text: &str, source_name: &str) -> Result<()> {
+        let overrides: toml::Table =
+            text.parse()
+                .map_err(|e: toml::de::Error| AgentError::BadValue {
+                    key: "<file>".to_owned(),
+                    source_name: source_name.to_owned(),
+                    reason: e.message().to_owned(),
+                })?;
+        fn merge(
+            base: &mut toml::Table,
+            over: toml::Table,
+            prefix: &str,
+            first_key: &mut Option<String>,
+        ) {
+            for (k, v) in over {
+                let key = if prefix.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{prefix}.{k}")
+                };
+                first_key.get_or_insert_with(|| key.clone());
+                match (base.get_mut(&k), v) {
+                    (Some(toml::Value::Table(b)), toml::Value::Table(o)) => {
+                        merge(b, o, &key, first_key)
+                    }
+                    (Some(toml::Value::Float(_)), toml::Value::Integer(i)) => {
+                        base.insert(k, toml::Value::Float(i as f64));
+                    }
+                    (_, v) => {
+                        base.insert(k, v);
+                    }
+                }
+            }
+        }
+        let mut table = self.to_table();
+        let mut first = None;
+        merge(&mut table, overrides, "", &mut first);
+        *self = Self::from_table(table, first.as_deref().unwrap_or("<file>"), source_name)?;
+        Ok(())
+    }
+
+    /// [`Config::apply_toml_str`] on a file.
+    pub fn apply_toml_file(&mut self, path: &Path) -> Result<()> {
+        let text = std::fs::read_to_string(path).map_err(|e| AgentError::io(path, e))?;
+        self.apply_toml_str(&text, &path.display().to_string())
+    }
+
+    /// The first key whose value differs between two configs: `(key, self's value, other's value)`.
+    pub fn first_difference(&self, other: &Config) -> Option<(String, String, String)> {
+        first_difference(
+            &toml::Value::Table(self.to_table()),
+            &toml::Value::Table(other.to_table()),
+            "",
+        )
+    }
+}

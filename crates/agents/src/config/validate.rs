@@ -1,0 +1,173 @@
+//! [`Config::validate`]: every value's domain, and the bounds that keep any input from aborting on allocation.
+
+use crate::error::{AgentError, Result};
+
+use super::{Config, StdParam, Trigger};
+
+/// Largest network [`Config::validate`] accepts: 2²⁴ ≈ 16.8 M parameters, ≈ 335 MB at 20 bytes each (f32 value,
+/// gradient, two Adam moments, and θ_old for the policy). Continuous-control PPO uses 10³–10⁵ (the paper's 128-128
+/// actor on Humanoid: ≈ 80 k), so the bound only stops inputs that would abort on allocation.
+pub const MAX_NETWORK_PARAMS: u128 = 1 << 24;
+
+/// Largest `update.batch_size` [`Config::validate`] accepts: 2²⁰ transitions. A rollout of that many Humanoid
+/// transitions already holds ≈ 1.6 GB of observations; PPO batches are 10²–10⁴.
+pub const MAX_BATCH_SIZE: usize = 1 << 20;
+
+/// Parameters of a dense network `inputs → hidden… → outputs` (weights and biases), without overflow.
+fn network_params(inputs: usize, hidden: &[usize], outputs: usize) -> u128 {
+    let mut total: u128 = 0;
+    let mut fan_in = inputs as u128;
+    for &width in hidden.iter().chain(std::iter::once(&outputs)) {
+        let width = width as u128;
+        total = total.saturating_add(fan_in.saturating_mul(width).saturating_add(width));
+        fan_in = width;
+    }
+    total
+}
+
+/// Whether `name` can name a variant: 1–64 characters from `[A-Za-z0-9._-]`, not starting with `.`.
+pub fn is_folder_safe_name(name: &str) -> bool {
+    (1..=64).contains(&name.len())
+        && !name.starts_with('.')
+        && name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.'))
+}
+
+impl Config {
+    /// Checks every value's domain; the error names the key and the value.
+    pub fn validate(&self) -> Result<()> {
+        fn positive(key: &str, v: f64) -> Result<()> {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(AgentError::out_of_range(key, v, "a finite value > 0"))
+            }
+        }
+        fn non_negative(key: &str, v: f64) -> Result<()> {
+            if v.is_finite() && v >= 0.0 {
+                Ok(())
+            } else {
+                Err(AgentError::out_of_range(key, v, "a finite value ≥ 0"))
+            }
+        }
+        fn nonzero(key: &str, v: u64) -> Result<()> {
+            if v > 0 {
+                Ok(())
+            } else {
+                Err(AgentError::out_of_range(key, v, "an integer ≥ 1"))
+            }
+        }
+        let task = self
+            .task
+            .parse::<envs::Task>()
+            .map_err(|e| AgentError::UnknownTask {
+                name: self.task.clone(),
+                reason: e.to_string(),
+            })?;
+        if let Some(name) = &self.variant
+            && !is_folder_safe_name(name)
+        {
+            return Err(AgentError::out_of_range(
+                "variant",
+                format!("`{name}`"),
+                "1 to 64 characters from A-Z, a-z, 0-9, `-`, `_`, `.` (it names a results folder)",
+            ));
+        }
+        nonzero("run.budget", self.run.budget)?;
+        nonzero("run.episode_cap", u64::from(self.run.episode_cap))?;
+        for (key, hidden) in [
+            ("policy.hidden", &self.policy.hidden),
+            ("critic.hidden", &self.critic.hidden),
+        ] {
+            if hidden.contains(&0) {
+                return Err(AgentError::out_of_range(
+                    key,
+                    format!("{hidden:?}"),
+                    "widths ≥ 1",
+                ));
+            }
+        }
+        let spec = task.spec();
+        let policy_outputs = match self.policy.std {
+            StdParam::StateIndependent => spec.act_dim,
+            StdParam::Softplus | StdParam::SoftplusTanh => 2 * spec.act_dim,
+        };
+        for (key, hidden, outputs) in [
+            ("policy.hidden", &self.policy.hidden, policy_outputs),
+            ("critic.hidden", &self.critic.hidden, 1),
+        ] {
+            let params = network_params(spec.obs_dim, hidden, outputs);
+            if params > MAX_NETWORK_PARAMS {
+                return Err(AgentError::out_of_range(
+                    key,
+                    format!("{hidden:?} ({params} parameters on {})", self.task),
+                    &format!(
+                        "at most {MAX_NETWORK_PARAMS} parameters per network (each takes 20 bytes: value, \
+                         gradient, two Adam moments, θ_old)"
+                    ),
+                ));
+            }
+        }
+        if self.update.batch_size > MAX_BATCH_SIZE {
+            return Err(AgentError::out_of_range(
+                "update.batch_size",
+                self.update.batch_size,
+                &format!(
+                    "at most {MAX_BATCH_SIZE} transitions (a rollout keeps every observation, action and its \
+                     per-state statistics in memory)"
+                ),
+            ));
+        }
+        non_negative("policy.sigma_min", self.policy.sigma_min)?;
+        if !self.policy.log_std_init.is_finite() {
+            return Err(AgentError::out_of_range(
+                "policy.log_std_init",
+                self.policy.log_std_init,
+                "a finite value",
+            ));
+        }
+        positive("policy.head_gain", self.policy.head_gain)?;
+        positive("critic.huber_delta", self.critic.huber_delta)?;
+        nonzero("update.batch_size", self.update.batch_size as u64)?;
+        nonzero("update.actor_epochs", u64::from(self.update.actor_epochs))?;
+        if self.update.minibatch_size > self.update.batch_size
+            && self.update.trigger == Trigger::Rollout
+        {
+            return Err(AgentError::out_of_range(
+                "update.minibatch_size",
+                self.update.minibatch_size,
+                &format!(
+                    "0 (full batch) or ≤ update.batch_size = {}",
+                    self.update.batch_size
+                ),
+            ));
+        }
+        let g = self.advantage.gamma;
+        if !(g > 0.0 && g <= 1.0) {
+            return Err(AgentError::out_of_range("advantage.gamma", g, "(0, 1]"));
+        }
+        let l = self.advantage.lambda;
+        if !(0.0..=1.0).contains(&l) {
+            return Err(AgentError::out_of_range("advantage.lambda", l, "[0, 1]"));
+        }
+        positive("optim.actor_lr", self.optim.actor_lr)?;
+        positive("optim.critic_lr", self.optim.critic_lr)?;
+        positive("optim.adam_eps", self.optim.adam_eps)?;
+        positive("optim.max_grad_norm", self.optim.max_grad_norm)?;
+        positive("optim.value_coef", self.optim.value_coef)?;
+        non_negative("optim.entropy_coef", self.optim.entropy_coef)?;
+        positive("optim.target_kl", self.optim.target_kl)?;
+        positive("normalize.obs_clip", self.normalize.obs_clip)?;
+        positive("normalize.reward_clip", self.normalize.reward_clip)?;
+        let e = self.clip.epsilon;
+        if !(e > 0.0 && e < 1.0) {
+            return Err(AgentError::out_of_range("clip.epsilon", e, "(0, 1)"));
+        }
+        self.kl.validate()?;
+        positive("cim.alpha", self.cim.alpha)?;
+        positive("cim.sigma", self.cim.sigma)?;
+        nonzero("eval.episodes", u64::from(self.eval.episodes))?;
+        Ok(())
+    }
+}

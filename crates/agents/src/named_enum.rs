@@ -1,0 +1,44 @@
+//! `named_enum!`: a configuration option as a Rust enum with one lowercase name per value, used alike by serde (the
+//! recorded `config.toml`), `--set` (`FromStr`, whose error lists every name) and `Display`. One macro, so that
+//! every option names its values the same way in files, flags and messages.
+
+/// Declares `pub enum $name` with `ALL`, `as_str`, `Display`, `FromStr` and serde under the given names; `$what`
+/// is the dotted configuration key a parse error names.
+macro_rules! named_enum {
+    ($(#[$m:meta])* $name:ident, $what:literal, { $($(#[$vm:meta])* $var:ident => $s:literal),+ $(,)? }) => {
+        $(#[$m])*
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, ::serde::Serialize, ::serde::Deserialize)]
+        pub enum $name {
+            $($(#[$vm])* #[serde(rename = $s)] $var),+
+        }
+        impl $name {
+            /// Every value, in declaration order.
+            pub const ALL: &'static [$name] = &[$($name::$var),+];
+            /// The lowercase name used on the command line and in files.
+            pub fn as_str(self) -> &'static str {
+                match self { $($name::$var => $s),+ }
+            }
+        }
+        impl ::std::fmt::Display for $name {
+            fn fmt(&self, f: &mut ::std::fmt::Formatter<'_>) -> ::std::fmt::Result { f.write_str(self.as_str()) }
+        }
+        impl ::std::str::FromStr for $name {
+            type Err = $crate::AgentError;
+            fn from_str(s: &str) -> $crate::Result<Self> {
+                match s {
+                    $($s => Ok($name::$var),)+
+                    other => Err($crate::AgentError::BadValue {
+                        key: $what.to_owned(),
+                        source_name: "command line".to_owned(),
+                        reason: format!(
+                            "`{other}` is not one of: {}",
+                            [$($s),+].join(", ")
+                        ),
+                    }),
+                }
+            }
+        }
+    };
+}
+
+pub(crate) use named_enum;
