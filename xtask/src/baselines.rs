@@ -85,11 +85,7 @@ pub fn evaluate(
     let mut returns = Vec::with_capacity(episodes.min(1 << 16));
     let mut env_steps = 0;
     let mut terms = Vec::with_capacity(episodes);
-    let tolerance: Vec<f64> = low
-        .iter()
-        .zip(&high)
-        .map(|(l, h)| agents::record::SATURATION_TOLERANCE * (h - l))
-        .collect();
+    let tolerance = agents::record::saturation_tolerances(&low, &high);
     for episode in 0..episodes {
         env.reset(Some(seed.wrapping_add(episode as u64)));
         let mut episode_return = 0.0;

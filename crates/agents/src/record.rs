@@ -323,6 +323,15 @@ pub struct EvalResult {
 /// below any exploration noise the profiles use (σ ≥ 10⁻³ of a range of 2) and above `tanh`'s rounding to ±1 in f64.
 pub const SATURATION_TOLERANCE: f64 = 1e-3;
 
+/// Per action component, the distance from a bound within which it counts as saturated:
+/// [`SATURATION_TOLERANCE`] × (high − low).
+pub fn saturation_tolerances(low: &[f64], high: &[f64]) -> Vec<f64> {
+    low.iter()
+        .zip(high)
+        .map(|(l, h)| SATURATION_TOLERANCE * (h - l))
+        .collect()
+}
+
 /// Every writer before `deterministic` existed evaluated the mean action.
 fn written_before_modes() -> bool {
     true

@@ -123,11 +123,7 @@ fn evaluate_in(
     // Capacity capped: `episodes` is user input, and a huge count must fail as slowly as it runs, not abort here.
     let mut returns = Vec::with_capacity((episodes as usize).min(1 << 16));
     let (mut saturated, mut components) = (0u64, 0u64);
-    let tolerance: Vec<f64> = low
-        .iter()
-        .zip(&high)
-        .map(|(l, h)| crate::record::SATURATION_TOLERANCE * (h - l))
-        .collect();
+    let tolerance = crate::record::saturation_tolerances(&low, &high);
     for episode in 0..episodes {
         obs_raw.clear();
         obs_raw.extend_from_slice(env.reset(None));

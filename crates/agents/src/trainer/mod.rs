@@ -209,18 +209,9 @@ impl Agent {
     /// The policy's (μ, log σ) and ln π(a|s) on the batch before any step (batched, so the first actor step starts
     /// at ratio exactly 1).
     fn old_policy(&mut self, rollout: &Rollout) -> Result<OldPolicy> {
-        let t_len = rollout.len();
         let n = self.policy.n_actions();
-        let mut mean = vec![0.0; t_len * n];
-        let mut log_std = vec![0.0; t_len * n];
-        self.policy.forward(
-            &rollout.obs,
-            t_len,
-            &mut self.actor_cache,
-            &mut mean,
-            &mut log_std,
-        )?;
-        let log_prob: Vec<f64> = (0..t_len)
+        let (mean, log_std) = self.full_batch_outputs(rollout)?;
+        let log_prob: Vec<f64> = (0..rollout.len())
             .map(|t| {
                 let r = t * n..(t + 1) * n;
                 log_prob(&rollout.actions[r.clone()], &mean[r.clone()], &log_std[r])
@@ -368,6 +359,7 @@ impl Agent {
         Ok(totals)
     }
 
+    /// The policy's (μ, log σ) on the whole batch, T × n each.
     fn full_batch_outputs(&mut self, rollout: &Rollout) -> Result<(Vec<f64>, Vec<f64>)> {
         let t_len = rollout.len();
         let n = self.policy.n_actions();
