@@ -15,10 +15,10 @@ pub enum AgentError {
         /// The name given.
         name: String,
     },
-    /// An algorithm name that is not one of [`crate::config::Algo::ALL`].
+    /// An algorithm name that is not one of [`crate::algo::Algo::ALL`].
     #[error(
         "unknown algorithm `{name}`; valid algorithms: {}",
-        crate::config::Algo::names()
+        crate::algo::Algo::names()
     )]
     UnknownAlgo {
         /// The name given.

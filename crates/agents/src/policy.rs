@@ -25,9 +25,7 @@ use nn::{Activation, ForwardCache, Head, Init, Mlp, MlpConfig, Optimizer, Single
 
 use crate::config::{CriticConfig, Init as InitName, PolicyConfig, StdParam};
 use crate::error::{AgentError, Result};
-
-/// ½·ln(2π).
-pub const HALF_LN_2PI: f64 = 0.918_938_533_204_672_8;
+pub use crate::gaussian::{HALF_LN_2PI, entropy, log_prob};
 
 pub(crate) fn nn_err(e: nn::NnError) -> AgentError {
     AgentError::Nn(e.to_string())
@@ -46,21 +44,6 @@ pub fn sigmoid(x: f64) -> f64 {
         let e = x.exp();
         e / (1.0 + e)
     }
-}
-
-/// ln N(a; μ, diag σ²) = Σ_k [−½((a_k − μ_k)/σ_k)² − ln σ_k − ½ ln 2π].
-pub fn log_prob(action: &[f64], mean: &[f64], log_std: &[f64]) -> f64 {
-    let mut lp = 0.0;
-    for ((&a, &m), &ls) in action.iter().zip(mean).zip(log_std) {
-        let z = (a - m) * (-ls).exp();
-        lp += -0.5 * z * z - ls - HALF_LN_2PI;
-    }
-    lp
-}
-
-/// Entropy of N(μ, diag σ²): Σ_k (ln σ_k + ½ ln(2πe)).
-pub fn entropy(log_std: &[f64]) -> f64 {
-    log_std.iter().map(|ls| ls + HALF_LN_2PI + 0.5).sum()
 }
 
 fn init_for(name: InitName, head_gain: f64) -> Result<Init> {

@@ -36,7 +36,7 @@ pub use kl::{BetaRule, KlConfig};
 
 use crate::algo::Algo;
 use crate::error::{AgentError, Result};
-use crate::policy::log_prob;
+use crate::gaussian::log_prob;
 
 /// What an objective reads: a (mini)batch of B states with n action dimensions, all row-major.
 #[derive(Clone, Copy, Debug)]
