@@ -106,7 +106,7 @@ pub fn train(
     train_with_env(config, out_dir, &|| default_env(config), progress)
 }
 
-/// An environment factory: called once for training and once for evaluation.
+/// An environment factory: called once for training and once per evaluation mode.
 pub type EnvFactory<'a> = dyn Fn() -> Result<Box<dyn Env + Send>> + 'a;
 
 /// [`train`] with environments from `make_env` instead of `envs::make_with_limit(config.task, episode_cap)`, e.g. a
@@ -121,8 +121,6 @@ pub fn train_with_env(
     config.validate()?;
     let task = parse_task(&config.task)?;
     let env = make_env()?;
-    let low = env.action_space().low().to_vec();
-    let high = env.action_space().high().to_vec();
     let facts = Facts {
         obs_dim: env.observation_space().dim(),
         act_dim: env.action_space().dim(),
@@ -149,27 +147,18 @@ pub fn train_with_env(
             env,
         )?
     } else {
-        let state = LoopState::fresh(config, &config_toml, &facts, out_dir, env, &low, &high)?;
+        let state = LoopState::fresh(config, &config_toml, &facts, out_dir, env)?;
         (state, FirstStep::StartEpisode)
     };
-    let mut runner = Runner::new(
-        config,
-        config_toml,
-        &facts,
-        out_dir,
-        low,
-        high,
-        state,
-        first_step,
-    )?;
+    let mut runner = Runner::new(config, config_toml, &facts, out_dir, state, first_step)?;
     runner.train(progress)?;
-    let (info, policy, obs_norm) = runner.finish()?;
+    let info = runner.finish()?;
     write_json(&out_dir.join(files::RUN), &info)?;
     let eval = evaluate_both_in(
         config,
         make_env,
-        policy,
-        obs_norm,
+        runner.policy(),
+        runner.obs_norm(),
         config.eval.episodes,
         None,
     )?;

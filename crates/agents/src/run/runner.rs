@@ -14,6 +14,7 @@ use crate::config::{BudgetUnit, Config, Trigger};
 use crate::error::{AgentError, Result};
 use crate::normalizer::{ObsNormalizer, RewardScaler};
 use crate::objective::Coefficient;
+use crate::policy::Policy;
 use crate::record::{
     CsvAppender, EPISODES_HEADER, EpisodeRow, METRICS_HEADER, MetricsRow, RunInfo,
     machine_description, truncate_csv, write_atomic,
@@ -59,10 +60,9 @@ impl LoopState {
         facts: &Facts,
         out_dir: &Path,
         mut env: Box<dyn Env + Send>,
-        low: &[f64],
-        high: &[f64],
     ) -> Result<Self> {
         write_atomic(&out_dir.join(files::CONFIG), config_toml.as_bytes())?;
+        let (low, high) = (env.action_space().low(), env.action_space().high());
         let mut init_rng =
             ChaCha8Rng::seed_from_u64(streams::stream_seed(config.seed, streams::INIT));
         let agent = Agent::new(config, facts.obs_dim, low, high, &mut init_rng)?;
@@ -196,17 +196,16 @@ pub(super) struct Runner {
 
 impl Runner {
     /// The runner over `state`, its environment brought to where the first rollout starts.
-    #[allow(clippy::too_many_arguments)]
     pub(super) fn new(
         config: &Config,
         config_toml: String,
         facts: &Facts,
         out_dir: &Path,
-        low: Vec<f64>,
-        high: Vec<f64>,
         state: LoopState,
         first_step: FirstStep,
     ) -> Result<Self> {
+        let low = state.env.action_space().low().to_vec();
+        let high = state.env.action_space().high().to_vec();
         let mut runner = Self {
             config: config.clone(),
             config_toml,
@@ -283,14 +282,20 @@ impl Runner {
         Ok(())
     }
 
-    /// The final checkpoint, marked finished; returns `run.json`'s content and what evaluation needs.
-    pub(super) fn finish(&self) -> Result<(RunInfo, &crate::policy::Policy, &ObsNormalizer)> {
+    /// The final checkpoint, marked finished; returns `run.json`'s content.
+    pub(super) fn finish(&self) -> Result<RunInfo> {
         self.checkpoint(true)?;
-        Ok((
-            self.run_info(true),
-            self.state.agent.policy(),
-            &self.state.obs_norm,
-        ))
+        Ok(self.run_info(true))
+    }
+
+    /// The policy as trained so far.
+    pub(super) fn policy(&self) -> &Policy {
+        self.state.agent.policy()
+    }
+
+    /// The observation statistics as collected so far (evaluation freezes them).
+    pub(super) fn obs_norm(&self) -> &ObsNormalizer {
+        &self.state.obs_norm
     }
 
     fn wall_time(&self) -> f64 {
