@@ -320,9 +320,9 @@ fn trainer_adapts_beta_from_kl_old_new_after_the_last_epoch() {
     let kl_on = mean_kl(&before, agent.policy(), &rollout);
     let kl_no = mean_kl(agent.policy(), &before, &rollout);
     assert!(
-        (stats.kl_old_new - kl_on).abs() <= 1e-12 * kl_on,
+        (stats.batch.kl_old_new - kl_on).abs() <= 1e-12 * kl_on,
         "{} vs {kl_on}",
-        stats.kl_old_new
+        stats.batch.kl_old_new
     );
     assert_eq!(
         stats.coefficient,
@@ -347,8 +347,8 @@ fn trainer_beta_band_edge_between_the_two_kl_directions() {
     let (mut probe, rollout, mut rng) = kl_agent(0.1, BetaRule::Ppo);
     let before = probe.policy().clone();
     let stats = probe.update(&rollout, &mut rng, 1.0, 0).unwrap();
-    let kl_on = stats.kl_old_new;
-    let kl_no = stats.kl_new_old;
+    let kl_on = stats.batch.kl_old_new;
+    let kl_no = stats.batch.kl_new_old;
     let edge = 0.5 * (kl_on + kl_no);
     let old_new_above_edge = kl_on > edge;
     // Upper edge of the PPO rule at the midpoint: 1.5·d_targ = edge.
@@ -357,7 +357,7 @@ fn trainer_beta_band_edge_between_the_two_kl_directions() {
     assert_eq!(agent.policy(), &before, "same seed, same start");
     let stats2 = agent.update(&rollout2, &mut rng2, 1.0, 0).unwrap();
     assert_eq!(
-        stats2.kl_old_new, kl_on,
+        stats2.batch.kl_old_new, kl_on,
         "d_targ must not change the update itself"
     );
     // Above the upper edge the PPO rule doubles β; the lower edge (edge/2.25) is far below both KLs.

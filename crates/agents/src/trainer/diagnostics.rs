@@ -15,6 +15,21 @@ use super::OldPolicy;
 /// The diagnostics of one update (one `metrics.csv` row without the counters).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UpdateStats {
+    /// What the full batch measures after the update.
+    pub batch: BatchDiagnostics,
+    /// The coefficient used in this update.
+    pub coefficient: Coefficient,
+    /// Mean value loss over the critic steps.
+    pub value_loss: f64,
+    /// Explained variance of the pre-update values.
+    pub explained_variance: f64,
+    /// Actor steps taken (less than planned after a KL early stop).
+    pub actor_steps: u32,
+}
+
+/// What [`UpdateStats`] measures on the full batch after the update's last step, whatever the objective.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BatchDiagnostics {
     /// Mean r·A over the batch after the update.
     pub surrogate: f64,
     /// Batch mean KL(old‖new).
@@ -27,30 +42,10 @@ pub struct UpdateStats {
     pub cim2_params: f64,
     /// Element-wise CIM² on (μ, σ).
     pub cim2_outputs: f64,
-    /// The coefficient used in this update.
-    pub coefficient: Coefficient,
     /// Mean entropy after the update.
     pub entropy: f64,
-    /// Mean value loss over the critic steps.
-    pub value_loss: f64,
-    /// Explained variance of the pre-update values.
-    pub explained_variance: f64,
     /// Fraction with |r − 1| > ε.
     pub clip_fraction: f64,
-    /// Actor steps taken (less than planned after a KL early stop).
-    pub actor_steps: u32,
-}
-
-/// What [`diagnose`] measures on the full batch (the part of [`UpdateStats`] that depends on the new policy).
-pub(super) struct BatchDiagnostics {
-    pub(super) surrogate: f64,
-    pub(super) kl_old_new: f64,
-    pub(super) kl_new_old: f64,
-    pub(super) theorem1_bound: f64,
-    pub(super) cim2_params: f64,
-    pub(super) cim2_outputs: f64,
-    pub(super) entropy: f64,
-    pub(super) clip_fraction: f64,
 }
 
 /// The diagnostics of the new policy's outputs `mean`, `log_std` on the batch (`actions`, T × n) against `old`,

@@ -35,7 +35,7 @@ mod diagnostics;
 mod rollout;
 mod steps;
 
-pub use diagnostics::UpdateStats;
+pub use diagnostics::{BatchDiagnostics, UpdateStats};
 pub use rollout::Rollout;
 pub use steps::value_loss;
 
@@ -177,7 +177,7 @@ impl Agent {
         if mean.iter().chain(&log_std).any(|v| !v.is_finite()) {
             return Err(non_finite("policy output", update));
         }
-        let d = diagnose(
+        let batch = diagnose(
             self.policy.n_actions(),
             &rollout.actions,
             &old,
@@ -189,19 +189,12 @@ impl Agent {
             &self.policy,
             &self.policy_old,
         )?;
-        self.objective.end_update(d.kl_old_new);
+        self.objective.end_update(batch.kl_old_new);
         Ok(UpdateStats {
-            surrogate: d.surrogate,
-            kl_old_new: d.kl_old_new,
-            kl_new_old: d.kl_new_old,
-            theorem1_bound: d.theorem1_bound,
-            cim2_params: d.cim2_params,
-            cim2_outputs: d.cim2_outputs,
+            batch,
             coefficient,
-            entropy: d.entropy,
             value_loss: epochs.mean_value_loss(),
             explained_variance: targets.explained_variance,
-            clip_fraction: d.clip_fraction,
             actor_steps: epochs.actor_steps,
         })
     }
