@@ -17,6 +17,24 @@ use serde::{Deserialize, Serialize};
 
 use crate::error::{AgentError, Result};
 
+/// The file names of the run-folder contract.
+pub mod files {
+    /// Resolved configuration.
+    pub const CONFIG: &str = "config.toml";
+    /// Run facts and counters.
+    pub const RUN: &str = "run.json";
+    /// One row per update.
+    pub const METRICS: &str = "metrics.csv";
+    /// One row per training episode.
+    pub const EPISODES: &str = "episodes.csv";
+    /// Evaluation, written last.
+    pub const EVAL: &str = "eval.json";
+    /// Resumable state.
+    pub const CHECKPOINT: &str = "checkpoint.bin";
+    /// The owner's lock (see [`crate::lock`]).
+    pub const LOCK: &str = crate::lock::LOCK_FILE;
+}
+
 /// The header of `metrics.csv`, in contract order.
 pub const METRICS_HEADER: &str = "update,episodes,env_steps,mean_train_return,surrogate,kl_old_new,kl_new_old,\
 delta_kl,theorem1_bound,cim2_params,cim2_outputs,beta,alpha,entropy,value_loss,explained_variance,clip_fraction,\

@@ -19,9 +19,9 @@ use std::sync::OnceLock;
 
 use serde::{Deserialize, Serialize};
 
+use crate::config::toml_first_difference;
 use crate::error::{AgentError, Result};
-use crate::record::{EvalResult, RunInfo, read_json, write_atomic};
-use crate::run::files;
+use crate::record::{EvalResult, RunInfo, files, read_json, write_atomic};
 
 /// The record's file name, in a run folder or a records tree (`<root>/<profile>/<task>/<algo>/seed-<n>/`).
 pub const RECORD_FILE: &str = "record.json";
@@ -473,39 +473,15 @@ fn config_difference(a: Option<&str>, b: Option<&str>) -> Option<String> {
         (Some(a), Some(b)) => {
             let parse = |t: &str| t.parse::<toml::Table>().ok();
             match (parse(a), parse(b)) {
-                (Some(x), Some(y)) => first_key_difference("", &x, &y),
+                (Some(x), Some(y)) => {
+                    toml_first_difference(&toml::Value::Table(x), &toml::Value::Table(y), "")
+                        .map(|(key, a, b)| format!("config key `{key}`: {a} vs {b}"))
+                }
                 _ => (a != b).then(|| "config.toml (unparsable)".to_owned()),
             }
         }
         _ => Some("config.toml: present in one only".into()),
     }
-}
-
-fn first_key_difference(prefix: &str, a: &toml::Table, b: &toml::Table) -> Option<String> {
-    let mut keys: Vec<&String> = a.keys().chain(b.keys()).collect();
-    keys.sort();
-    keys.dedup();
-    for k in keys {
-        let name = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
-        };
-        match (a.get(k), b.get(k)) {
-            (Some(toml::Value::Table(x)), Some(toml::Value::Table(y))) => {
-                if let Some(d) = first_key_difference(&name, x, y) {
-                    return Some(d);
-                }
-            }
-            (x, y) if x != y => {
-                let show =
-                    |v: Option<&toml::Value>| v.map_or("(absent)".to_owned(), |v| v.to_string());
-                return Some(format!("config key `{name}`: {} vs {}", show(x), show(y)));
-            }
-            _ => {}
-        }
-    }
-    None
 }
 
 #[cfg(test)]

@@ -22,7 +22,10 @@ fn parse_set_value(raw: &str) -> toml::Value {
     }
 }
 
-fn first_difference(
+/// The first key (in sorted order, dotted) whose value differs between two TOML values, with both values shown
+/// (`<absent>` for a missing key): the one comparison behind [`Config::first_difference`] and a record's
+/// configuration check.
+pub(crate) fn toml_first_difference(
     a: &toml::Value,
     b: &toml::Value,
     prefix: &str,
@@ -40,7 +43,7 @@ fn first_difference(
                 };
                 match (ta.get(k), tb.get(k)) {
                     (Some(x), Some(y)) => {
-                        if let Some(d) = first_difference(x, y, &key) {
+                        if let Some(d) = toml_first_difference(x, y, &key) {
                             return Some(d);
                         }
                     }
@@ -206,7 +209,7 @@ impl Config {
 
     /// The first key whose value differs between two configs: `(key, self's value, other's value)`.
     pub fn first_difference(&self, other: &Config) -> Option<(String, String, String)> {
-        first_difference(
+        toml_first_difference(
             &toml::Value::Table(self.to_table()),
             &toml::Value::Table(other.to_table()),
             "",

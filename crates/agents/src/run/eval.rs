@@ -20,9 +20,10 @@ use crate::record::EvalResult;
 use crate::trainer::sample_action;
 
 use super::config_file::read_config_file;
-use super::folder::{files, load_state};
+use super::folder::load_state;
 use super::runner::clip_to_box;
 use super::{EnvFactory, default_env, streams};
+use crate::record::files;
 
 /// Runs `episodes` test episodes of `policy` (frozen observation statistics), with the evaluation seed streams of
 /// `config.seed` (independent of training). Deterministic: the mean action; otherwise sampled actions. Actions are
@@ -243,7 +244,9 @@ pub fn evaluate_run_both(run_dir: &Path, episodes: Option<u32>) -> Result<EvalRe
 }
 
 /// [`evaluate_run_both`], also returning every test episode of both modes broken down (Table-3 mode first): the
-/// returns are those of [`evaluate_run_both`], bit for bit. Diagnostics only: it takes no lock.
+/// returns are those of [`evaluate_run_both`], bit for bit. It takes no lock of its own: its caller (`cargo xtask
+/// eval`) holds the folder's [`RunLock`] from before this evaluation to its write of `eval.json`, and the lock is
+/// not reentrant.
 pub fn evaluate_run_terms(
     run_dir: &Path,
     episodes: Option<u32>,

@@ -1,5 +1,5 @@
-//! The run folder and the checkpoint: the file names of the run-folder contract, the checkpoint payload
-//! ([`RunState`]) and reading it back.
+//! The checkpoint: its payload ([`RunState`]) and reading it back. The run folder's file names are
+//! [`crate::record::files`], beside the schema of the files they name.
 
 use std::path::Path;
 
@@ -12,27 +12,10 @@ use envs::EnvRng;
 use crate::error::{AgentError, Result};
 use crate::normalizer::{ObsNormalizer, RewardScaler};
 use crate::policy::{Critic, Policy};
+use crate::record::files;
 
 /// The checkpoint container's kind tag (format of [`RunState`]).
 pub const CHECKPOINT_KIND: &str = "agents-run-v1";
-
-/// The file names of the run-folder contract.
-pub mod files {
-    /// Resolved configuration.
-    pub const CONFIG: &str = "config.toml";
-    /// Run facts and counters.
-    pub const RUN: &str = "run.json";
-    /// One row per update.
-    pub const METRICS: &str = "metrics.csv";
-    /// One row per training episode.
-    pub const EPISODES: &str = "episodes.csv";
-    /// Evaluation, written last.
-    pub const EVAL: &str = "eval.json";
-    /// Resumable state.
-    pub const CHECKPOINT: &str = "checkpoint.bin";
-    /// The owner's lock (see [`crate::lock`]).
-    pub const LOCK: &str = crate::lock::LOCK_FILE;
-}
 
 /// The in-progress episode, as a checkpoint stores it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

@@ -38,13 +38,14 @@ mod folder;
 mod runner;
 mod streams;
 
+pub use crate::record::files;
 pub use config_file::{
     Facts, check_recorded_config, config_file_text, read_config_file, resolve_config, task_facts,
 };
 pub use eval::{
     evaluate, evaluate_both, evaluate_run, evaluate_run_both, evaluate_run_terms, load_policy,
 };
-pub use folder::{CHECKPOINT_KIND, checkpoint_finished, files};
+pub use folder::{CHECKPOINT_KIND, checkpoint_finished};
 pub use streams::stream_seed;
 
 use config_file::parse_task;

@@ -22,8 +22,9 @@ use crate::record::{
 use crate::trainer::{Agent, Rollout, UpdateStats, sample_action};
 
 use super::config_file::Facts;
-use super::folder::{CHECKPOINT_KIND, EpisodeProgress, RunState, files};
+use super::folder::{CHECKPOINT_KIND, EpisodeProgress, RunState};
 use super::{Progress, streams};
+use crate::record::files;
 
 /// The part of the training loop's state that a checkpoint restores or a fresh start initialises.
 pub(super) struct LoopState {
