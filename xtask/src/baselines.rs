@@ -148,7 +148,11 @@ pub fn write_run(
     seed: u64,
 ) -> anyhow::Result<BaselineEval> {
     let started = std::time::Instant::now();
+    let cpu_started = agents::run::thread_cpu_seconds();
     let eval = evaluate(task, baseline, episodes, episode_cap, seed)?;
+    let cpu_time_s = agents::run::thread_cpu_seconds()
+        .zip(cpu_started)
+        .map(|(now, then)| now - then);
     let spec = task.spec();
     let run = RunInfo {
         profile: profile.name.to_owned(),
@@ -161,6 +165,7 @@ pub fn write_run(
         episode_cap: Some(u32::try_from(episode_cap)?),
         train_episodes: Some(0),
         wall_time_s: Some(started.elapsed().as_secs_f64()),
+        cpu_time_s,
         env_steps: Some(eval.env_steps),
         updates: Some(0),
         finished: Some(true),

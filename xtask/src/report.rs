@@ -360,6 +360,19 @@ fn report_markdown(
             walls[walls.len() - 1]
         );
     }
+    let cpus: Vec<f64> = infos.iter().filter_map(|i| i.cpu_time_s).collect();
+    if cpus.is_empty() {
+        let _ = writeln!(md, "- CPU time: not recorded");
+    } else {
+        // Runs from before the CPU time was kept (or resumed from such a checkpoint) have none: say how many count.
+        let _ = writeln!(
+            md,
+            "- CPU time (each run's training thread, resumes included): {:.1} h in total over {} of {} runs",
+            cpus.iter().sum::<f64>() / 3600.0,
+            cpus.len(),
+            infos.len()
+        );
+    }
     let _ = writeln!(md, "- Environment steps: {steps} in total\n");
 
     let _ = writeln!(

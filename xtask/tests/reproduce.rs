@@ -201,7 +201,7 @@ fn fault_grid(results: &Path, algos: &str, sets: &[&str], jobs: &str) -> Vec<Str
 }
 
 /// Every result file of every run folder below `root`, as the comparison with an uninterrupted run sees it: the
-/// wall-clock values (metrics.csv's last column, run.json's `wall_time_s`) are cut, everything else is kept byte for
+/// wall-clock and CPU-time values (metrics.csv's last column, run.json's `wall_time_s` and `cpu_time_s`) are cut, everything else is kept byte for
 /// byte. The checkpoint is left out: it records wall time too, and the final policy it holds is what eval.json
 /// evaluates.
 fn result_files(root: &Path) -> Vec<(PathBuf, String)> {
@@ -221,9 +221,9 @@ fn result_files(root: &Path) -> Vec<(PathBuf, String)> {
                     let mut info: serde_json::Value =
                         serde_json::from_str(&std::fs::read_to_string(&path).expect("run.json"))
                             .expect("run.json is JSON");
-                    info.as_object_mut()
-                        .expect("an object")
-                        .remove("wall_time_s");
+                    let object = info.as_object_mut().expect("an object");
+                    object.remove("wall_time_s");
+                    object.remove("cpu_time_s");
                     info.to_string()
                 }
                 "config.toml" | "episodes.csv" | "eval.json" => {

@@ -290,6 +290,10 @@ pub struct RunInfo {
     /// Wall time of training (seconds, resumes included).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wall_time_s: Option<f64>,
+    /// CPU time of training (seconds, resumes included; the training thread's, so other runs sharing the machine
+    /// do not inflate it); none when unknown (another platform, or a run resumed from a checkpoint older than it).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cpu_time_s: Option<f64>,
     /// Environment steps done.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub env_steps: Option<u64>,
@@ -452,6 +456,7 @@ mod tests {
             episode_cap: Some(200),
             train_episodes: Some(12),
             wall_time_s: Some(1.25),
+            cpu_time_s: Some(1.0),
             env_steps: Some(2400),
             updates: Some(3),
             finished: Some(true),
@@ -460,7 +465,7 @@ mod tests {
         };
         let expected = "{\n  \"profile\": \"paper\",\n  \"task\": \"pendulum\",\n  \"algo\": \"ppo-cim\",\n  \"seed\": 7,\n  \
             \"obs_dim\": 3,\n  \"act_dim\": 1,\n  \"mujoco_version\": \"none\",\n  \"episode_cap\": 200,\n  \
-            \"train_episodes\": 12,\n  \"wall_time_s\": 1.25,\n  \"env_steps\": 2400,\n  \"updates\": 3,\n  \
+            \"train_episodes\": 12,\n  \"wall_time_s\": 1.25,\n  \"cpu_time_s\": 1.0,\n  \"env_steps\": 2400,\n  \"updates\": 3,\n  \
             \"finished\": true,\n  \"machine\": \"2 × test\"\n}";
         assert_eq!(serde_json::to_string_pretty(&full).unwrap(), expected);
     }

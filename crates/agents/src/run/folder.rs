@@ -14,8 +14,11 @@ use crate::normalizer::{ObsNormalizer, RewardScaler};
 use crate::policy::{Critic, Policy};
 use crate::record::files;
 
-/// The checkpoint container's kind tag (format of [`RunState`]).
-pub const CHECKPOINT_KIND: &str = "agents-run-v1";
+/// The checkpoint container's kind tag: [`RunState`] followed by the run's CPU time so far (`Option<f64>`).
+pub const CHECKPOINT_KIND: &str = "agents-run-v2";
+/// The kind tag of checkpoints written before the CPU time was kept: [`RunState`] alone. They still resume; the
+/// run's CPU time is then unknown.
+pub const CHECKPOINT_KIND_V1: &str = "agents-run-v1";
 
 /// The in-progress episode, as a checkpoint stores it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -52,17 +55,129 @@ pub(super) struct RunState {
     pub(super) wall_time_s: f64,
     pub(super) episode: EpisodeProgress,
     pub(super) finished: bool,
+    /// CPU time of training so far (seconds, resumes included), none when part of it is unknown. Not a field of
+    /// the encoding: it follows the payload under [`CHECKPOINT_KIND`], so version-1 checkpoints decode unchanged.
+    #[serde(skip)]
+    pub(super) cpu_time_s: Option<f64>,
 }
 
-/// The checkpoint at `path`; any failure names it.
+/// The checkpoint at `path`, of either version; any failure names it.
 pub(super) fn load_state(path: &Path) -> Result<RunState> {
-    nn::checkpoint::load::<RunState>(path, CHECKPOINT_KIND).map_err(|e| AgentError::Checkpoint {
+    let failed = |e: nn::checkpoint::CheckpointError| AgentError::Checkpoint {
         path: path.to_owned(),
         reason: e.to_string(),
+    };
+    match nn::checkpoint::load::<(RunState, Option<f64>)>(path, CHECKPOINT_KIND) {
+        Ok((mut state, cpu_time_s)) => {
+            state.cpu_time_s = cpu_time_s;
+            Ok(state)
+        }
+        Err(nn::checkpoint::CheckpointError::WrongKind { found, .. })
+            if found == CHECKPOINT_KIND_V1 =>
+        {
+            nn::checkpoint::load::<RunState>(path, CHECKPOINT_KIND_V1).map_err(failed)
+        }
+        Err(e) => Err(failed(e)),
+    }
+}
+
+/// The checkpoint payload of `state` as [`load_state`] reads it back.
+pub(super) fn save_state(path: &Path, state: &RunState) -> Result<()> {
+    nn::checkpoint::save_atomic(path, CHECKPOINT_KIND, &checkpoint_payload(state)).map_err(|e| {
+        AgentError::Checkpoint {
+            path: path.to_owned(),
+            reason: e.to_string(),
+        }
     })
+}
+
+/// What [`CHECKPOINT_KIND`] encodes: the state, then its CPU time.
+pub(super) fn checkpoint_payload(state: &RunState) -> (&RunState, Option<f64>) {
+    (state, state.cpu_time_s)
 }
 
 /// Whether a run folder's checkpoint says training finished.
 pub fn checkpoint_finished(run_dir: &Path) -> Result<bool> {
     Ok(load_state(&run_dir.join(files::CHECKPOINT))?.finished)
+}
+
+#[cfg(test)]
+mod tests {
+    use std::panic::{AssertUnwindSafe, catch_unwind};
+
+    use super::*;
+    use crate::config::Algo;
+    use crate::run::{resolve_config, train};
+
+    fn scratch(name: &str) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("agents-folder-{name}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        dir
+    }
+
+    /// A fresh run records its training CPU time (positive, and at most its wall time: one thread cannot run longer
+    /// than the clock, 10 ms allowed for the two clocks' granularity). A run interrupted and resumed from a
+    /// checkpoint written before the CPU time was kept (`agents-run-v1`) resumes to the same files and records no
+    /// CPU time rather than a part of it. Fails before version 2: run.json had no CPU time, and a v1 reader is what
+    /// keeps the grids under way resumable.
+    #[test]
+    fn cpu_time_is_recorded_and_version_1_checkpoints_still_resume() {
+        let sets: Vec<(String, String)> = [
+            ("run.budget", "6"),
+            ("run.checkpoint_every", "2"),
+            ("eval.episodes", "2"),
+        ]
+        .iter()
+        .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
+        .collect();
+        let config = resolve_config("paper", "pendulum", Algo::PpoClip, 0, None, &sets).unwrap();
+
+        let straight = scratch("straight");
+        let summary = train(&config, &straight, |_| {}).unwrap();
+        let (cpu, wall) = (summary.info.cpu_time_s, summary.info.wall_time_s.unwrap());
+        if super::super::thread_cpu_seconds().is_some() {
+            let cpu = cpu.expect("CPU time recorded where the platform gives it");
+            assert!(
+                cpu > 0.0 && cpu <= wall + 0.01,
+                "cpu {cpu} s, wall {wall} s"
+            );
+        }
+
+        let resumed = scratch("resumed");
+        let crashed = catch_unwind(AssertUnwindSafe(|| {
+            train(&config, &resumed, |p| {
+                assert!(p.updates != 3, "simulated crash")
+            })
+        }));
+        assert!(crashed.is_err(), "the run crashed after update 3");
+        // Rewrite the checkpoint as the code before CPU time wrote it: the bare state under the version-1 tag.
+        let path = resumed.join(files::CHECKPOINT);
+        let state = load_state(&path).unwrap();
+        assert!(state.cpu_time_s.is_some() || super::super::thread_cpu_seconds().is_none());
+        nn::checkpoint::save_atomic(&path, CHECKPOINT_KIND_V1, &state).unwrap();
+        assert_eq!(load_state(&path).unwrap().cpu_time_s, None);
+
+        let again = train(&config, &resumed, |_| {}).unwrap();
+        assert!(again.resumed);
+        assert_eq!(
+            again.info.cpu_time_s, None,
+            "part of the CPU time is unknown"
+        );
+        for file in [files::EPISODES, files::EVAL] {
+            assert_eq!(
+                std::fs::read(straight.join(file)).unwrap(),
+                std::fs::read(resumed.join(file)).unwrap(),
+                "{file}"
+            );
+        }
+        // Another kind of checkpoint is still refused by name.
+        nn::checkpoint::save_atomic(&path, "something-else", &state).unwrap();
+        let err = load_state(&path).unwrap_err().to_string();
+        assert!(
+            err.contains("something-else") && err.contains("checkpoint.bin"),
+            "{err}"
+        );
+        std::fs::remove_dir_all(straight).unwrap();
+        std::fs::remove_dir_all(resumed).unwrap();
+    }
 }

@@ -33,6 +33,7 @@ use crate::lock::RunLock;
 use crate::record::{EvalResult, RunInfo, read_json, write_json};
 
 mod config_file;
+mod cpu_time;
 mod eval;
 mod folder;
 mod runner;
@@ -49,6 +50,7 @@ pub use folder::{CHECKPOINT_KIND, checkpoint_finished};
 pub use streams::stream_seed;
 
 use config_file::parse_task;
+pub use cpu_time::thread_cpu_seconds;
 use eval::evaluate_both_in;
 use folder::load_state;
 use runner::{FirstStep, LoopState, Runner};

@@ -22,7 +22,8 @@ use crate::record::{
 use crate::trainer::{Agent, Rollout, UpdateStats, sample_action};
 
 use super::config_file::Facts;
-use super::folder::{CHECKPOINT_KIND, EpisodeProgress, RunState};
+use super::cpu_time::thread_cpu_seconds;
+use super::folder::{CHECKPOINT_KIND, EpisodeProgress, RunState, checkpoint_payload, save_state};
 use super::{Progress, streams};
 use crate::record::files;
 
@@ -37,6 +38,8 @@ pub(super) struct LoopState {
     episodes: u64,
     env_steps: u64,
     wall_offset_s: f64,
+    /// CPU time of the training before this process (none when a version-1 checkpoint left it unknown).
+    cpu_offset_s: Option<f64>,
     episode: EpisodeProgress,
     metrics: CsvAppender,
     episodes_csv: CsvAppender,
@@ -93,6 +96,7 @@ impl LoopState {
             episodes: 0,
             env_steps: 0,
             wall_offset_s: 0.0,
+            cpu_offset_s: Some(0.0),
             // Overwritten by the first `start_episode`.
             episode: EpisodeProgress {
                 start_rng: EnvRng::from_seed(0),
@@ -171,6 +175,7 @@ impl LoopState {
             episodes: checkpoint.episodes,
             env_steps: checkpoint.env_steps,
             wall_offset_s: checkpoint.wall_time_s,
+            cpu_offset_s: checkpoint.cpu_time_s,
             episode: checkpoint.episode,
             metrics,
             episodes_csv,
@@ -187,6 +192,8 @@ pub(super) struct Runner {
     out_dir: PathBuf,
     state: LoopState,
     started: Instant,
+    /// The thread's CPU time when this process took the run over (none where the platform does not say).
+    cpu_started: Option<f64>,
     last_row: Option<String>,
     last_return: Option<f64>,
     /// The environment's current (raw) observation.
@@ -214,6 +221,7 @@ impl Runner {
             out_dir: out_dir.to_owned(),
             state,
             started: Instant::now(),
+            cpu_started: thread_cpu_seconds(),
             last_row: None,
             last_return: None,
             obs_raw: Vec::new(),
@@ -301,6 +309,11 @@ impl Runner {
 
     fn wall_time(&self) -> f64 {
         self.state.wall_offset_s + self.started.elapsed().as_secs_f64()
+    }
+
+    /// This run's training CPU time so far, resumes included; none when any part of it is unknown.
+    fn cpu_time(&self) -> Option<f64> {
+        Some(self.state.cpu_offset_s? + (thread_cpu_seconds()? - self.cpu_started?))
     }
 
     fn budget_done(&self) -> u64 {
@@ -510,6 +523,7 @@ impl Runner {
             wall_time_s: self.wall_time(),
             episode: self.state.episode.clone(),
             finished,
+            cpu_time_s: self.cpu_time(),
         }
     }
 
@@ -520,18 +534,15 @@ impl Runner {
         let state = self.snapshot(finished);
         if crate::fault::is_next(crate::fault::Point::Checkpoint) {
             // What a kill inside nn's atomic write leaves: a partial temporary file beside the intact old checkpoint.
-            if let Ok(bytes) = nn::checkpoint::encode_to_vec(CHECKPOINT_KIND, &state) {
+            if let Ok(bytes) =
+                nn::checkpoint::encode_to_vec(CHECKPOINT_KIND, &checkpoint_payload(&state))
+            {
                 let partial = self.out_dir.join(".checkpoint.bin.tmp.fault");
                 let _ = std::fs::write(partial, &bytes[..bytes.len() / 2]);
             }
         }
         crate::fault::reached(crate::fault::Point::Checkpoint);
-        nn::checkpoint::save_atomic(&path, CHECKPOINT_KIND, &state).map_err(|e| {
-            AgentError::Checkpoint {
-                path: path.clone(),
-                reason: e.to_string(),
-            }
-        })
+        save_state(&path, &state)
     }
 
     fn run_info(&self, finished: bool) -> RunInfo {
@@ -546,6 +557,7 @@ impl Runner {
             episode_cap: Some(self.config.run.episode_cap),
             train_episodes: Some(self.state.episodes),
             wall_time_s: Some(self.wall_time()),
+            cpu_time_s: self.cpu_time(),
             env_steps: Some(self.state.env_steps),
             updates: Some(self.state.updates),
             finished: Some(finished),

@@ -1,0 +1,46 @@
+//! The CPU time of the calling thread, which is one run's: a run trains on the thread that calls `train`, so its
+//! thread CPU time is its cost however many runs share the machine (its wall time is not, under contention).
+//!
+//! Read from Linux's `/proc/thread-self/schedstat` (first field: nanoseconds on a CPU), which needs no `unsafe` and
+//! no dependency; elsewhere, or if the file is unreadable, the time is unknown and nothing claims otherwise.
+
+/// Seconds the calling thread has run on a CPU, or none where the platform does not say.
+pub fn thread_cpu_seconds() -> Option<f64> {
+    let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    parse_schedstat(&text)
+}
+
+fn parse_schedstat(text: &str) -> Option<f64> {
+    let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
+    Some(ns as f64 * 1e-9)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn schedstat_is_read_in_nanoseconds_and_garbage_is_unknown() {
+        // Format per the kernel's Documentation/scheduler/sched-stats.rst: run time (ns), wait time (ns), slices.
+        assert_eq!(
+            parse_schedstat("962744856 80496643 83\n"),
+            Some(0.962744856)
+        );
+        assert_eq!(parse_schedstat(""), None);
+        assert_eq!(parse_schedstat("x 1 2"), None);
+    }
+
+    #[test]
+    fn a_busy_thread_accumulates_cpu_time() {
+        let Some(before) = thread_cpu_seconds() else {
+            return; // not Linux: unknown, which the caller records as such
+        };
+        let mut x = 0u64;
+        for i in 0..20_000_000u64 {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(i);
+        }
+        std::hint::black_box(x);
+        let after = thread_cpu_seconds().expect("still readable");
+        assert!(after > before, "{before} → {after}");
+    }
+}
