@@ -78,6 +78,12 @@ pub(crate) fn check_pair<T>(x: &[T], y: &[T]) -> Result<(), Error> {
     check_len("y", x.len(), y.len())
 }
 
+/// [`check_pair`], then `grad_x` as long as `x`: the checks of every function that writes a gradient.
+pub(crate) fn check_grad_pair<T>(x: &[T], y: &[T], grad_x: &[T]) -> Result<(), Error> {
+    check_pair(x, y)?;
+    check_len("grad_x", x.len(), grad_x.len())
+}
+
 /// `‖x − y‖²`, accumulated in f64 with eight independent partial sums (which
 /// lets the compiler vectorise it).
 ///
@@ -196,8 +202,7 @@ pub fn cim_squared_grad<K: Kernel + ?Sized, T: Real>(
     y: &[T],
     grad_x: &mut [T],
 ) -> Result<f64, Error> {
-    check_pair(x, y)?;
-    check_len("grad_x", x.len(), grad_x.len())?;
+    check_grad_pair(x, y, grad_x)?;
     let d = sum_sq_diff(x, y);
     let scale = grad_scale(kernel, d);
     for ((g, a), b) in grad_x.iter_mut().zip(x).zip(y) {
@@ -229,8 +234,7 @@ pub fn cim_squared_grad_accumulate<K: Kernel + ?Sized, T: Real>(
     weight: f64,
     grad_x: &mut [T],
 ) -> Result<f64, Error> {
-    check_pair(x, y)?;
-    check_len("grad_x", x.len(), grad_x.len())?;
+    check_grad_pair(x, y, grad_x)?;
     let d = sum_sq_diff(x, y);
     let scale = weight * grad_scale(kernel, d);
     for ((g, a), b) in grad_x.iter_mut().zip(x).zip(y) {
@@ -395,8 +399,7 @@ pub fn cim_squared_elementwise_grad<K: Kernel + ?Sized, T: Real>(
     y: &[T],
     grad_x: &mut [T],
 ) -> Result<f64, Error> {
-    check_pair(x, y)?;
-    check_len("grad_x", x.len(), grad_x.len())?;
+    check_grad_pair(x, y, grad_x)?;
     let inv_n = 1.0 / x.len() as f64;
     let mut acc = 0.0;
     for ((g, a), b) in grad_x.iter_mut().zip(x).zip(y) {
