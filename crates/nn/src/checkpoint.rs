@@ -430,12 +430,17 @@ pub fn save_atomic<T: Serialize + ?Sized>(
 /// Reads a value of kind `kind` from `path`.
 pub fn load<T: DeserializeOwned>(path: impl AsRef<Path>, kind: &str) -> Result<T, CheckpointError> {
     let path = path.as_ref();
-    let bytes = fs::read(path).map_err(|source| CheckpointError::Io {
+    let bytes = read_bytes(path)?;
+    decode_inner(&bytes, kind, path)
+}
+
+/// The whole file at `path`; the error names the path and the action.
+fn read_bytes(path: &Path) -> Result<Vec<u8>, CheckpointError> {
+    fs::read(path).map_err(|source| CheckpointError::Io {
         path: path.into(),
         action: "read",
         source,
-    })?;
-    decode_inner(&bytes, kind, path)
+    })
 }
 
 /// Writes `bytes` to `path` through a fsynced temporary file in the same directory and a rename.
@@ -545,11 +550,7 @@ pub fn load_network<O: Optimizer + DeserializeOwned>(
     expected: &MlpConfig,
 ) -> Result<(Mlp, O), CheckpointError> {
     let path = path.as_ref();
-    let bytes = fs::read(path).map_err(|source| CheckpointError::Io {
-        path: path.into(),
-        action: "read",
-        source,
-    })?;
+    let bytes = read_bytes(path)?;
     let container = parse_container(&bytes, path)?;
     let kind = network_kind(O::name());
     if container.kind != kind {
