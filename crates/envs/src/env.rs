@@ -157,15 +157,22 @@ impl Default for Extras {
     }
 }
 
-impl Extras {
-    /// Builds from `(name, value)` pairs; at most [`MAX_EXTRAS`] are kept.
-    pub fn from_pairs(pairs: &[(&'static str, f64)]) -> Self {
+/// Collects `(name, value)` pairs in order; at most [`MAX_EXTRAS`] are kept.
+impl FromIterator<(&'static str, f64)> for Extras {
+    fn from_iter<I: IntoIterator<Item = (&'static str, f64)>>(pairs: I) -> Self {
         let mut extras = Extras::default();
-        for &(name, value) in pairs.iter().take(MAX_EXTRAS) {
+        for (name, value) in pairs.into_iter().take(MAX_EXTRAS) {
             extras.entries[extras.len] = (name, value);
             extras.len += 1;
         }
         extras
+    }
+}
+
+impl Extras {
+    /// Builds from `(name, value)` pairs; at most [`MAX_EXTRAS`] are kept.
+    pub fn from_pairs(pairs: &[(&'static str, f64)]) -> Self {
+        pairs.iter().copied().collect()
     }
 
     /// The value recorded under `name`.

@@ -10,8 +10,8 @@
 //!   qvel += 0.1·N(0, 1) (Gaussian)
 //! - info quirk kept from Gymnasium: `reward_ctrl` holds −contact_cost.
 
-use super::{Data, Model, MujocoTask, Outcome, Sizes, sum_of_squares};
-use crate::{EnvError, EnvRng, Extras, RewardTerms};
+use super::{Data, Model, MujocoTask, Outcome, Sizes, XyMotion, sum_of_squares};
+use crate::{EnvError, EnvRng, RewardTerms};
 
 pub(crate) const SIZES: Sizes = Sizes {
     nq: 15,
@@ -59,10 +59,8 @@ impl MujocoTask for Ant {
     }
 
     fn after_step(&mut self, data: &Data, action: &[f64], dt: f64) -> Outcome {
-        let [x, y] = self.torso_xy(data);
-        let x_velocity = (x - self.xy_before[0]) / dt;
-        let y_velocity = (y - self.xy_before[1]) / dt;
-        let forward_reward = x_velocity;
+        let motion = XyMotion::new(self.xy_before, self.torso_xy(data), dt);
+        let forward_reward = motion.x_velocity;
         let (qpos, qvel) = (data.qpos(), data.qvel());
         let healthy =
             qpos.iter().chain(qvel).all(|v| v.is_finite()) && (0.2..=1.0).contains(&qpos[2]);
@@ -85,17 +83,14 @@ impl MujocoTask for Ant {
                 contact_cost,
                 other: 0.0,
             },
-            extras: Extras::from_pairs(&[
-                ("reward_forward", forward_reward),
-                ("reward_ctrl", -contact_cost),
-                ("reward_survive", HEALTHY_REWARD),
-                ("x_position", x),
-                ("y_position", y),
-                ("distance_from_origin", (x * x + y * y).sqrt()),
-                ("x_velocity", x_velocity),
-                ("y_velocity", y_velocity),
-                ("forward_reward", forward_reward),
-            ]),
+            extras: motion.extras(
+                &[
+                    ("reward_forward", forward_reward),
+                    ("reward_ctrl", -contact_cost),
+                    ("reward_survive", HEALTHY_REWARD),
+                ],
+                forward_reward,
+            ),
         }
     }
 

@@ -8,9 +8,8 @@
 //! - healthy (strict): 1.0 < qpos[2] < 2.0
 //! - reset: qpos += U(±1e-2), qvel += U(±1e-2)
 
-use super::hopper::uniform_noise;
-use super::{Data, Model, MujocoTask, Outcome, Sizes, sum_of_squares};
-use crate::{EnvRng, Extras, RewardTerms};
+use super::{Data, Model, MujocoTask, Outcome, Sizes, XyMotion, sum_of_squares, uniform_noise};
+use crate::{EnvRng, RewardTerms};
 
 pub(crate) const SIZES: Sizes = Sizes {
     nq: 24,
@@ -61,11 +60,9 @@ impl MujocoTask for Humanoid {
     }
 
     fn after_step(&mut self, data: &Data, _action: &[f64], dt: f64) -> Outcome {
-        let [x, y] = self.mass_center_xy(data);
-        let x_velocity = (x - self.xy_before[0]) / dt;
-        let y_velocity = (y - self.xy_before[1]) / dt;
+        let motion = XyMotion::new(self.xy_before, self.mass_center_xy(data), dt);
         let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(data.ctrl());
-        let forward_reward = FORWARD_REWARD_WEIGHT * x_velocity;
+        let forward_reward = FORWARD_REWARD_WEIGHT * motion.x_velocity;
         let rewards = forward_reward + HEALTHY_REWARD;
         let z = data.qpos()[2];
         Outcome {
@@ -77,17 +74,14 @@ impl MujocoTask for Humanoid {
                 ctrl_cost,
                 ..RewardTerms::default()
             },
-            extras: Extras::from_pairs(&[
-                ("reward_linvel", forward_reward),
-                ("reward_quadctrl", -ctrl_cost),
-                ("reward_alive", HEALTHY_REWARD),
-                ("x_position", x),
-                ("y_position", y),
-                ("distance_from_origin", (x * x + y * y).sqrt()),
-                ("x_velocity", x_velocity),
-                ("y_velocity", y_velocity),
-                ("forward_reward", forward_reward),
-            ]),
+            extras: motion.extras(
+                &[
+                    ("reward_linvel", forward_reward),
+                    ("reward_quadctrl", -ctrl_cost),
+                    ("reward_alive", HEALTHY_REWARD),
+                ],
+                forward_reward,
+            ),
         }
     }
 

@@ -19,6 +19,7 @@ mod sim;
 mod ant;
 mod hopper;
 mod humanoid;
+mod planar;
 mod reacher;
 mod swimmer;
 mod walker2d;
@@ -148,6 +149,50 @@ fn check_sizes(task: Task, model: &Model, sizes: Sizes) -> Result<(), EnvError> 
 /// Σ aᵢ², the control costs' sum of squares (on the action as given).
 pub(crate) fn sum_of_squares(values: &[f64]) -> f64 {
     values.iter().map(|a| a * a).sum()
+}
+
+/// Reset noise of Swimmer, Hopper, Walker2d and Humanoid: U(±scale) on every qpos entry, then on every qvel entry.
+pub(crate) fn uniform_noise(rng: &mut EnvRng, scale: f64, qpos: &mut [f64], qvel: &mut [f64]) {
+    for v in qpos.iter_mut().chain(qvel.iter_mut()) {
+        *v += rng.uniform(-scale, scale);
+    }
+}
+
+/// How the point that Swimmer, Ant and Humanoid reward for moving forward (qpos[0..2], the torso, the centre of
+/// mass) moved in the ground plane during one step.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct XyMotion {
+    pub x: f64,
+    pub y: f64,
+    pub x_velocity: f64,
+    pub y_velocity: f64,
+}
+
+impl XyMotion {
+    /// From the point's position before and after a step of length `dt`.
+    pub(crate) fn new(before: [f64; 2], [x, y]: [f64; 2], dt: f64) -> Self {
+        XyMotion {
+            x,
+            y,
+            x_velocity: (x - before[0]) / dt,
+            y_velocity: (y - before[1]) / dt,
+        }
+    }
+
+    /// Gymnasium's info entries of these tasks: the task's own reward entries `rewards`, then the entries all three
+    /// share, in Gymnasium's order.
+    pub(crate) fn extras(&self, rewards: &[(&'static str, f64)], forward_reward: f64) -> Extras {
+        let (x, y) = (self.x, self.y);
+        let shared = [
+            ("x_position", x),
+            ("y_position", y),
+            ("distance_from_origin", (x * x + y * y).sqrt()),
+            ("x_velocity", self.x_velocity),
+            ("y_velocity", self.y_velocity),
+            ("forward_reward", forward_reward),
+        ];
+        rewards.iter().chain(&shared).copied().collect()
+    }
 }
 
 /// One of the six Gymnasium v4 MuJoCo tasks, unwrapped (no time limit).

@@ -4,8 +4,8 @@
 //! - reward = 1.0·(x_after − x_before)/dt − 1e-4·Σa², x = qpos[0]
 //! - reset: qpos += U(±0.1), qvel += U(±0.1); never terminates.
 
-use super::{Data, MujocoTask, Outcome, Sizes, sum_of_squares};
-use crate::{EnvRng, Extras, RewardTerms};
+use super::{Data, MujocoTask, Outcome, Sizes, XyMotion, sum_of_squares, uniform_noise};
+use crate::{EnvRng, RewardTerms};
 
 pub(crate) const SIZES: Sizes = Sizes {
     nq: 5,
@@ -30,9 +30,7 @@ impl Swimmer {
 
 impl MujocoTask for Swimmer {
     fn reset_noise(&mut self, rng: &mut EnvRng, qpos: &mut [f64], qvel: &mut [f64]) {
-        for v in qpos.iter_mut().chain(qvel.iter_mut()) {
-            *v += rng.uniform(-RESET_NOISE_SCALE, RESET_NOISE_SCALE);
-        }
+        uniform_noise(rng, RESET_NOISE_SCALE, qpos, qvel);
     }
 
     fn before_step(&mut self, data: &Data, _action: &[f64]) {
@@ -40,10 +38,8 @@ impl MujocoTask for Swimmer {
     }
 
     fn after_step(&mut self, data: &Data, action: &[f64], dt: f64) -> Outcome {
-        let (x, y) = (data.qpos()[0], data.qpos()[1]);
-        let x_velocity = (x - self.xy_before[0]) / dt;
-        let y_velocity = (y - self.xy_before[1]) / dt;
-        let forward_reward = FORWARD_REWARD_WEIGHT * x_velocity;
+        let motion = XyMotion::new(self.xy_before, [data.qpos()[0], data.qpos()[1]], dt);
+        let forward_reward = FORWARD_REWARD_WEIGHT * motion.x_velocity;
         let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
         Outcome {
             reward: forward_reward - ctrl_cost,
@@ -53,16 +49,10 @@ impl MujocoTask for Swimmer {
                 ctrl_cost,
                 ..RewardTerms::default()
             },
-            extras: Extras::from_pairs(&[
-                ("reward_fwd", forward_reward),
-                ("reward_ctrl", -ctrl_cost),
-                ("x_position", x),
-                ("y_position", y),
-                ("distance_from_origin", (x * x + y * y).sqrt()),
-                ("x_velocity", x_velocity),
-                ("y_velocity", y_velocity),
-                ("forward_reward", forward_reward),
-            ]),
+            extras: motion.extras(
+                &[("reward_fwd", forward_reward), ("reward_ctrl", -ctrl_cost)],
+                forward_reward,
+            ),
         }
     }
 
