@@ -60,15 +60,25 @@ impl Task {
         Task::Pendulum,
     ];
 
-    /// The six MuJoCo tasks.
-    pub const MUJOCO: [Task; 6] = [
-        Task::Swimmer,
-        Task::Reacher,
-        Task::Hopper,
-        Task::Walker2d,
-        Task::Ant,
-        Task::Humanoid,
-    ];
+    /// The six MuJoCo tasks: those of [`Task::ALL`] whose spec `needs_mujoco`, in registry order. Derived rather than
+    /// listed, so that a task is registered in one list; a MuJoCo task added there fails the build here until the
+    /// length is raised.
+    pub const MUJOCO: [Task; 6] = {
+        let mut mujoco = [Task::Pendulum; 6];
+        let (mut from, mut to) = (0, 0);
+        while from < Task::ALL.len() {
+            if Task::ALL[from].spec().needs_mujoco {
+                mujoco[to] = Task::ALL[from];
+                to += 1;
+            }
+            from += 1;
+        }
+        assert!(
+            to == mujoco.len(),
+            "Task::MUJOCO's length is not the number of MuJoCo tasks in Task::ALL"
+        );
+        mujoco
+    };
 
     /// The MuJoCo version this task runs on, read from the linked library (`2.2.2` with Debian's libmujoco-dev),
     /// `none` for the pure-Rust Pendulum, and `unavailable` for a MuJoCo task in a build without the `mujoco`
