@@ -182,42 +182,47 @@ impl PanelGrid {
 
     /// Figure 2 panel.
     pub fn kl_figure(&self) -> HeatMap {
-        let p = self.panel;
-        HeatMap {
-            title: format!(
-                "Fig. 2({}): KL(π1‖π2), μ1 = {}, μ2 = {}",
-                p.letter, p.mu1, p.mu2
-            ),
-            x_label: "σ1".into(),
-            y_label: "σ2".into(),
-            x_range: p.sigma,
-            y_range: p.sigma,
-            nx: self.n,
-            ny: self.n,
-            values: self.kl.clone(),
-            scale: self.kl_scale(),
-            colour_label: "KL(π1‖π2)".into(),
-            diagonal: true,
-        }
+        self.figure(
+            format!("Fig. 2({}): KL(π1‖π2)", self.panel.letter),
+            &self.kl,
+            self.kl_scale(),
+            "KL(π1‖π2)",
+        )
     }
 
     /// Figure 3 panel.
     pub fn delta_figure(&self) -> HeatMap {
+        self.figure(
+            format!(
+                "Fig. 3({}): ΔD_KL = KL(π1‖π2) − KL(π2‖π1)",
+                self.panel.letter
+            ),
+            &self.delta,
+            self.delta_scale(),
+            "ΔD_KL",
+        )
+    }
+
+    /// A heat map of `values` over this panel's (σ1, σ2) grid, its title `what` followed by the panel's means.
+    fn figure(
+        &self,
+        what: String,
+        values: &[f64],
+        scale: ColourScale,
+        colour_label: &str,
+    ) -> HeatMap {
         let p = self.panel;
         HeatMap {
-            title: format!(
-                "Fig. 3({}): ΔD_KL = KL(π1‖π2) − KL(π2‖π1), μ1 = {}, μ2 = {}",
-                p.letter, p.mu1, p.mu2
-            ),
+            title: format!("{what}, μ1 = {}, μ2 = {}", p.mu1, p.mu2),
             x_label: "σ1".into(),
             y_label: "σ2".into(),
             x_range: p.sigma,
             y_range: p.sigma,
             nx: self.n,
             ny: self.n,
-            values: self.delta.clone(),
-            scale: self.delta_scale(),
-            colour_label: "ΔD_KL".into(),
+            values: values.to_vec(),
+            scale,
+            colour_label: colour_label.into(),
             diagonal: true,
         }
     }

@@ -375,9 +375,11 @@ pub fn regularized_incomplete_beta(x: f64, a: f64, b: f64) -> Result<f64, StatsE
     }
 }
 
+/// What the modified Lentz method puts in place of a ratio that would be 0 (it divides by them).
+const TINY: f64 = 1e-300;
+
 /// The continued fraction of `I_x(a, b)` (without its front factor), modified Lentz method.
 fn beta_continued_fraction(x: f64, a: f64, b: f64) -> f64 {
-    const TINY: f64 = 1e-300;
     const EPS: f64 = 1e-15;
     // Convergence takes O(√max(a, b)) terms; ν/2 can be large for huge Welch df.
     let max_iterations = 10_000 + (a.max(b).sqrt() as usize) * 10;
@@ -393,33 +395,30 @@ fn beta_continued_fraction(x: f64, a: f64, b: f64) -> f64 {
         let m = m as f64;
         let m2 = 2.0 * m;
         let even = m * (b - m) * x / ((qam + m2) * (a + m2));
-        d = 1.0 + even * d;
-        if d.abs() < TINY {
-            d = TINY;
-        }
-        c = 1.0 + even / c;
-        if c.abs() < TINY {
-            c = TINY;
-        }
-        d = 1.0 / d;
-        h *= d * c;
+        h *= lentz_step(even, &mut c, &mut d);
         let odd = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-        d = 1.0 + odd * d;
-        if d.abs() < TINY {
-            d = TINY;
-        }
-        c = 1.0 + odd / c;
-        if c.abs() < TINY {
-            c = TINY;
-        }
-        d = 1.0 / d;
-        let step = d * c;
+        let step = lentz_step(odd, &mut c, &mut d);
         h *= step;
         if (step - 1.0).abs() < EPS {
             break;
         }
     }
     h
+}
+
+/// One term of the modified Lentz method: folds the partial numerator `coefficient` into the ratios `c` and `d`
+/// (each kept away from 0 by [`TINY`]) and returns the factor the convergent is multiplied by.
+fn lentz_step(coefficient: f64, c: &mut f64, d: &mut f64) -> f64 {
+    *d = 1.0 + coefficient * *d;
+    if d.abs() < TINY {
+        *d = TINY;
+    }
+    *c = 1.0 + coefficient / *c;
+    if c.abs() < TINY {
+        *c = TINY;
+    }
+    *d = 1.0 / *d;
+    *d * *c
 }
 
 /// Spearman's rank correlation with ties given average ranks; `None` when n < 2 or a variable is
