@@ -188,31 +188,25 @@ mod tests {
     #[test]
     fn truncation_bootstraps_and_termination_does_not() {
         // Row 1 truncated with V(s_next) = 10; row 2 starts a new episode and is the last row (bootstrap 4).
-        let a = run(
-            &[1.0, 1.0, 1.0],
-            &[0.0, 0.0, 2.0],
-            &[false; 3],
-            &[false, true, false],
-            &[0.0, 10.0, 4.0],
-            Estimator::Return,
-            0.0,
-            Truncation::Bootstrap,
-        );
+        let returns_with = |truncation| {
+            run(
+                &[1.0, 1.0, 1.0],
+                &[0.0, 0.0, 2.0],
+                &[false; 3],
+                &[false, true, false],
+                &[0.0, 10.0, 4.0],
+                Estimator::Return,
+                0.0,
+                truncation,
+            )
+        };
+        let a = returns_with(Truncation::Bootstrap);
         // R1 = 1 + 0.9·10 = 10, R0 = 1 + 0.9·10 = 10; R2 = 1 + 0.9·4 = 4.6.
         assert!((a[1] - 10.0).abs() < 1e-12);
         assert!((a[0] - 10.0).abs() < 1e-12);
         assert!((a[2] - (4.6 - 2.0)).abs() < 1e-12);
         // Released: the truncation does not cut; row 1 continues into row 2 (V = 2, then R2 = 4.6).
-        let b = run(
-            &[1.0, 1.0, 1.0],
-            &[0.0, 0.0, 2.0],
-            &[false; 3],
-            &[false, true, false],
-            &[0.0, 10.0, 4.0],
-            Estimator::Return,
-            0.0,
-            Truncation::AcrossEpisodes,
-        );
+        let b = returns_with(Truncation::AcrossEpisodes);
         assert!((b[1] - (1.0 + 0.9 * 4.6)).abs() < 1e-12);
     }
 
@@ -223,39 +217,24 @@ mod tests {
         let term = [false, true, false, false, false];
         let trunc = [false; 5];
         let boot = [0.0, 0.0, 0.0, 0.0, 0.7];
-        let ret = run(
-            &r,
-            &v,
-            &term,
-            &trunc,
-            &boot,
-            Estimator::Return,
-            0.0,
-            Truncation::Bootstrap,
-        );
-        let gae1 = run(
-            &r,
-            &v,
-            &term,
-            &trunc,
-            &boot,
-            Estimator::Gae,
-            1.0,
-            Truncation::Bootstrap,
-        );
+        let estimate = |estimator, lambda| {
+            run(
+                &r,
+                &v,
+                &term,
+                &trunc,
+                &boot,
+                estimator,
+                lambda,
+                Truncation::Bootstrap,
+            )
+        };
+        let ret = estimate(Estimator::Return, 0.0);
+        let gae1 = estimate(Estimator::Gae, 1.0);
         for (x, y) in ret.iter().zip(&gae1) {
             assert!((x - y).abs() < 1e-12);
         }
-        let gae0 = run(
-            &r,
-            &v,
-            &term,
-            &trunc,
-            &boot,
-            Estimator::Gae,
-            0.0,
-            Truncation::Bootstrap,
-        );
+        let gae0 = estimate(Estimator::Gae, 0.0);
         assert!((gae0[2] - (2.0 + 0.9 * 0.4 + 0.3)).abs() < 1e-12);
         assert!((gae0[1] - (-1.0 - 0.2)).abs() < 1e-12);
         assert!((gae0[4] - (1.5 + 0.9 * 0.7)).abs() < 1e-12);
