@@ -63,3 +63,69 @@ fn unknown_names_are_answered_with_every_registered_name() {
         assert!(algo.contains(a.as_str()), "{algo} lacks {a}");
     }
 }
+
+/// `Objective::loss_and_grad` is public: a gradient buffer of the wrong length is a typed error naming the buffer,
+/// for every registered algorithm, before anything is written (it was an index panic in `add_surrogate`).
+#[test]
+fn every_objective_refuses_gradient_buffers_of_the_wrong_length() {
+    use agents::objective::{self, PolicyBatch, PolicyGrads};
+    let config =
+        agents::run::resolve_config("paper", "pendulum", Algo::PpoClip, 0, None, &[]).unwrap();
+    let (params, params_old) = ([0.5f32, -0.25], [0.5f32, -0.5]);
+    let batch = PolicyBatch {
+        n_actions: 1,
+        actions: &[0.5, -0.5],
+        advantages: &[1.0, -1.0],
+        old_log_prob: &[-1.0, -1.0],
+        old_mean: &[0.0, 0.0],
+        old_log_std: &[0.0, 0.0],
+        mean: &[0.1, 0.0],
+        log_std: &[0.0, 0.1],
+        params: [&params, &[]],
+        params_old: [&params_old, &[]],
+    };
+    for &algo in Algo::ALL {
+        let mut objective = objective::build(algo, &config.clip, &config.kl, &config.cim).unwrap();
+        for (short, what) in [
+            (0, "PolicyGrads.mean"),
+            (1, "PolicyGrads.log_std"),
+            (2, "PolicyGrads.params[0]"),
+        ] {
+            let (mut mean, mut log_std, mut p0) =
+                (vec![0.0f64; 2], vec![0.0f64; 2], vec![0.0f32; 2]);
+            match short {
+                0 => mean.truncate(1),
+                1 => log_std.truncate(1),
+                _ => p0.truncate(1),
+            }
+            let err = objective
+                .loss_and_grad(
+                    &batch,
+                    &mut PolicyGrads {
+                        mean: &mut mean,
+                        log_std: &mut log_std,
+                        params: [&mut p0, &mut []],
+                    },
+                )
+                .unwrap_err()
+                .to_string();
+            assert!(err.contains(what), "{algo}: {err}");
+            assert!(
+                mean.iter().chain(&log_std).all(|g| *g == 0.0) && p0.iter().all(|g| *g == 0.0),
+                "{algo}: nothing written before the check"
+            );
+        }
+        // The right lengths pass.
+        let (mut mean, mut log_std, mut p0) = (vec![0.0f64; 2], vec![0.0f64; 2], vec![0.0f32; 2]);
+        objective
+            .loss_and_grad(
+                &batch,
+                &mut PolicyGrads {
+                    mean: &mut mean,
+                    log_std: &mut log_std,
+                    params: [&mut p0, &mut []],
+                },
+            )
+            .unwrap_or_else(|e| panic!("{algo}: {e}"));
+    }
+}

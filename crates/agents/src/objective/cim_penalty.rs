@@ -201,8 +201,7 @@ impl Objective for CimObjective {
         batch: &PolicyBatch<'_>,
         grads: &mut PolicyGrads<'_>,
     ) -> Result<ObjectiveValue> {
-        batch.check()?;
-        let surrogate = add_surrogate(batch, None, grads);
+        let surrogate = add_surrogate(batch, None, grads)?;
         let penalty = self.penalty.add(batch, grads)?;
         Ok(ObjectiveValue {
             loss: penalty - surrogate,

@@ -38,8 +38,7 @@ impl Objective for PpoClip {
         batch: &PolicyBatch<'_>,
         grads: &mut PolicyGrads<'_>,
     ) -> Result<ObjectiveValue> {
-        batch.check()?;
-        let surrogate = add_surrogate(batch, Some(self.epsilon), grads);
+        let surrogate = add_surrogate(batch, Some(self.epsilon), grads)?;
         Ok(ObjectiveValue {
             loss: -surrogate,
             surrogate,

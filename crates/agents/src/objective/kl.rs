@@ -142,8 +142,7 @@ impl Objective for PpoKl {
         batch: &PolicyBatch<'_>,
         grads: &mut PolicyGrads<'_>,
     ) -> Result<ObjectiveValue> {
-        batch.check()?;
-        let surrogate = add_surrogate(batch, None, grads);
+        let surrogate = add_surrogate(batch, None, grads)?;
         let n = batch.n_actions;
         let b = batch.batch_size();
         self.kl.resize(b, 0.0);

@@ -121,6 +121,29 @@ pub struct PolicyGrads<'a> {
     pub params: [&'a mut [f32]; 2],
 }
 
+impl PolicyGrads<'_> {
+    /// Checks that every buffer has the length of what it is the gradient of in `batch` (μ and log σ: B × n;
+    /// θ: the lengths of [`PolicyBatch::params`]), so that a caller's short buffer is an error, not an index panic.
+    pub fn check(&self, batch: &PolicyBatch<'_>) -> Result<()> {
+        let bn = batch.batch_size() * batch.n_actions;
+        for (what, len, expected) in [
+            ("mean", self.mean.len(), bn),
+            ("log_std", self.log_std.len(), bn),
+            ("params[0]", self.params[0].len(), batch.params[0].len()),
+            ("params[1]", self.params[1].len(), batch.params[1].len()),
+        ] {
+            if len != expected {
+                return Err(AgentError::Shape {
+                    what: format!("PolicyGrads.{what}"),
+                    expected,
+                    got: len,
+                });
+            }
+        }
+        Ok(())
+    }
+}
+
 /// An objective's value on a batch.
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
 pub struct ObjectiveValue {
@@ -174,11 +197,16 @@ pub trait Objective: Send + std::fmt::Debug {
 ///
 /// ∂s_b/∂θ = r_b·A_b·∂ln π_θ(a_b|s_b)/∂θ where the unclipped term is the minimum, 0 elsewhere;
 /// ∂ln π/∂μ_k = (a_k − μ_k)/σ_k², ∂ln π/∂ln σ_k = z_k² − 1 with z_k = (a_k − μ_k)/σ_k.
+///
+/// Checks `batch` ([`PolicyBatch::check`]) and `grads` ([`PolicyGrads::check`]) first: every objective calls it
+/// before its penalty, so that the penalty, too, reads only checked buffers.
 pub fn add_surrogate(
     batch: &PolicyBatch<'_>,
     clip: Option<f64>,
     grads: &mut PolicyGrads<'_>,
-) -> f64 {
+) -> Result<f64> {
+    batch.check()?;
+    grads.check(batch)?;
     let n = batch.n_actions;
     let b_count = batch.batch_size();
     let inv_b = 1.0 / b_count as f64;
@@ -215,7 +243,7 @@ pub fn add_surrogate(
             }
         }
     }
-    total * inv_b
+    Ok(total * inv_b)
 }
 
 /// Builds the objective of `algo` from its section of the configuration (`config.clip`, `config.kl` or
