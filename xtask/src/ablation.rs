@@ -40,6 +40,9 @@ pub struct Variant {
 const SIGMA: &str = "policy.std=softplus-tanh";
 const BATCH: &str = "update.trigger=episode-end-at-least";
 const ADVNORM: &str = "advantage.normalize=true";
+/// The leave-one-out of advantage normalisation from `paper-filled` (added once the single-point variants showed it
+/// alone leaves per-update KL in the hundreds and σ at its floor).
+const NO_ADVNORM: &str = "advantage.normalize=false";
 const REWARD_SCALE: &str = "normalize.reward_scale=true";
 
 /// The variants, in the order they are run: the answer that matters most (does the filled reading learn, and does
@@ -80,6 +83,14 @@ pub const VARIANTS: &[Variant] = &[
         profile: "paper",
         variant: Some("advnorm"),
         sets: &[ADVNORM],
+    },
+    Variant {
+        label: "paper-filled@no-advnorm",
+        what: "σ and batching, without advantage normalisation: the profile with the one point left out that \
+               singly moves no update toward a trust region",
+        profile: "paper-filled",
+        variant: Some("no-advnorm"),
+        sets: &[NO_ADVNORM],
     },
     Variant {
         label: "paper-filled@rs",
@@ -484,12 +495,13 @@ pub fn csv(rows: &[Row]) -> String {
 
 /// A colour per variant, in [`VARIANTS`] order (distinct at a glance, printable in grey).
 fn variant_colour(name: &str) -> RGBColor {
-    const PALETTE: [RGBColor; 7] = [
+    const PALETTE: [RGBColor; 8] = [
         RGBColor(0, 114, 178),   // paper-filled: blue
         RGBColor(0, 0, 0),       // paper: black
         RGBColor(230, 159, 0),   // sigma: orange
         RGBColor(0, 158, 115),   // batch: green
         RGBColor(204, 121, 167), // advnorm: pink
+        RGBColor(120, 94, 240),  // paper-filled@no-advnorm: violet
         RGBColor(86, 180, 233),  // paper-filled@rs: light blue
         RGBColor(213, 94, 0),    // rs: vermilion
     ];
@@ -627,6 +639,19 @@ mod tests {
         summed.profile = filled.profile.clone();
         summed.policy.sigma_min = filled.policy.sigma_min;
         assert_eq!(filled, summed);
+
+        // The leave-one-out is `paper` with σ and batching only.
+        let mut left_out = filled.clone();
+        let (key, value) = NO_ADVNORM.split_once('=').unwrap();
+        left_out.apply_set(key, value).unwrap();
+        let mut two = agents::profile::paper("hopper", agents::config::Algo::PpoClip, 0);
+        for set in [SIGMA, BATCH] {
+            let (key, value) = set.split_once('=').unwrap();
+            two.apply_set(key, value).unwrap();
+        }
+        two.profile = filled.profile.clone();
+        two.policy.sigma_min = filled.policy.sigma_min;
+        assert_eq!(left_out, two);
     }
 
     #[test]
