@@ -86,8 +86,7 @@ pub const VARIANTS: &[Variant] = &[
     },
     Variant {
         label: "paper-filled@no-advnorm",
-        what: "σ and batching, without advantage normalisation: the profile with the one point left out that \
-               singly moves no update toward a trust region",
+        what: "σ and batching only: `paper-filled` without advantage normalisation",
         profile: "paper-filled",
         variant: Some("no-advnorm"),
         sets: &[NO_ADVNORM],
