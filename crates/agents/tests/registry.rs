@@ -86,46 +86,39 @@ fn every_objective_refuses_gradient_buffers_of_the_wrong_length() {
     };
     for &algo in Algo::ALL {
         let mut objective = objective::build(algo, &config.clip, &config.kl, &config.cim).unwrap();
-        for (short, what) in [
-            (0, "PolicyGrads.mean"),
-            (1, "PolicyGrads.log_std"),
-            (2, "PolicyGrads.params[0]"),
-        ] {
+        // The buffers of the right lengths, one of them cut to one element (`None`: none cut); what the call gave,
+        // and whether anything was written.
+        let mut call = |short: Option<usize>| {
             let (mut mean, mut log_std, mut p0) =
                 (vec![0.0f64; 2], vec![0.0f64; 2], vec![0.0f32; 2]);
             match short {
-                0 => mean.truncate(1),
-                1 => log_std.truncate(1),
-                _ => p0.truncate(1),
+                Some(0) => mean.truncate(1),
+                Some(1) => log_std.truncate(1),
+                Some(_) => p0.truncate(1),
+                None => {}
             }
-            let err = objective
-                .loss_and_grad(
-                    &batch,
-                    &mut PolicyGrads {
-                        mean: &mut mean,
-                        log_std: &mut log_std,
-                        params: [&mut p0, &mut []],
-                    },
-                )
-                .unwrap_err()
-                .to_string();
-            assert!(err.contains(what), "{algo}: {err}");
-            assert!(
-                mean.iter().chain(&log_std).all(|g| *g == 0.0) && p0.iter().all(|g| *g == 0.0),
-                "{algo}: nothing written before the check"
-            );
-        }
-        // The right lengths pass.
-        let (mut mean, mut log_std, mut p0) = (vec![0.0f64; 2], vec![0.0f64; 2], vec![0.0f32; 2]);
-        objective
-            .loss_and_grad(
+            let result = objective.loss_and_grad(
                 &batch,
                 &mut PolicyGrads {
                     mean: &mut mean,
                     log_std: &mut log_std,
                     params: [&mut p0, &mut []],
                 },
-            )
-            .unwrap_or_else(|e| panic!("{algo}: {e}"));
+            );
+            let untouched =
+                mean.iter().chain(&log_std).all(|g| *g == 0.0) && p0.iter().all(|g| *g == 0.0);
+            (result, untouched)
+        };
+        for (short, what) in [
+            (0, "PolicyGrads.mean"),
+            (1, "PolicyGrads.log_std"),
+            (2, "PolicyGrads.params[0]"),
+        ] {
+            let (result, untouched) = call(Some(short));
+            let err = result.unwrap_err().to_string();
+            assert!(err.contains(what), "{algo}: {err}");
+            assert!(untouched, "{algo}: nothing written before the check");
+        }
+        call(None).0.unwrap_or_else(|e| panic!("{algo}: {e}"));
     }
 }
