@@ -6,9 +6,13 @@
 //! baselines under the same profile (uniformly random actions, zero action), so 0 is the worse and 1 the better of two
 //! policies that learn nothing. These are the only references measured under exactly the run's protocol (episode cap,
 //! test episodes, MuJoCo build); the paper prints none, and a published expert score would not be comparable under a
-//! 120-step cap. **Degenerate denominator:** when `upper − lower < max(10⁻⁹, 0.01·max(|lower|, |upper|))` (the two
-//! baselines are indistinguishable) or a baseline is missing, the task is left out of every normalised statistic and
-//! the report names it and why; it is never divided by a near-zero number.
+//! 120-step cap. **Degenerate denominator:** the task is left out of every normalised statistic, and the report names
+//! it and why, when a baseline is missing or the two baselines are indistinguishable: `upper − lower` below
+//! `max(10⁻⁹, 0.01·max(|lower|, |upper|), 1.96·SE)`, where SE = √(s_r²/n_r + s_z²/n_z) is the standard error of the
+//! difference of the two baseline means (s: the std of a baseline's test-episode returns, n: its test episodes), so
+//! that a two-sided z-test at 0.05 would not tell them apart. The last term matters where both baselines score near
+//! zero: on Swimmer (random 0.08 ± 4.9, zero 0.16 ± 4.6 over 100 episodes) the 1 % rule alone would divide by 0.08,
+//! noise, and put every trained run at ≈ 300 "baseline ranges".
 //!
 //! **Probability of improvement** (Agarwal et al. 2021, rliable): `P(X > Y) = (1/M) Σ_m (1/(N K)) Σ_i Σ_j S(x_mi, y_mj)`
 //! over the M tasks where both algorithms have finished runs, with `S = 1` if `x > y`, `½` if equal, `0` otherwise,
@@ -52,19 +56,48 @@ pub enum Normaliser {
     Degenerate(String),
 }
 
+/// One baseline's evaluation: the mean of its test-episode returns, their standard deviation and how many there were.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BaselineScore {
+    /// Mean test return.
+    pub mean: f64,
+    /// Standard deviation of the test returns.
+    pub std: f64,
+    /// Number of test episodes.
+    pub episodes: u32,
+}
+
+impl BaselineScore {
+    /// The first finished seed of a baseline cell (baselines are evaluated once, with the first seed).
+    pub fn of(cell: &super::table::Cell) -> Option<Self> {
+        Some(Self {
+            mean: *cell.seed_means.first()?,
+            std: *cell.seed_stds.first()?,
+            episodes: *cell.seed_episodes.first()?,
+        })
+    }
+
+    fn variance_of_mean(&self) -> f64 {
+        self.std * self.std / f64::from(self.episodes.max(1))
+    }
+}
+
 impl Normaliser {
-    /// From the two baselines' mean scores (see the module docs for the degenerate case).
-    pub fn from_baselines(random: Option<f64>, zero: Option<f64>) -> Self {
-        let (Some(r), Some(z)) = (random, zero) else {
+    /// From the two baselines' evaluations (see the module docs for the degenerate case).
+    pub fn from_baselines(random: Option<BaselineScore>, zero: Option<BaselineScore>) -> Self {
+        let (Some(rs), Some(zs)) = (random, zero) else {
             return Self::Degenerate(
                 "a baseline (random or zero action) has no finished run".into(),
             );
         };
+        let (r, z) = (rs.mean, zs.mean);
         let (lower, upper) = (r.min(z), r.max(z));
-        let floor = (0.01 * lower.abs().max(upper.abs())).max(1e-9);
+        let noise = 1.96 * (rs.variance_of_mean() + zs.variance_of_mean()).sqrt();
+        let floor = (0.01 * lower.abs().max(upper.abs())).max(1e-9).max(noise);
         if upper - lower < floor {
             return Self::Degenerate(format!(
-                "the baselines are indistinguishable (random {r:.3}, zero {z:.3}: range {:.3} < {floor:.3})",
+                "the baselines are indistinguishable (random {r:.3}, zero {z:.3}: range {:.3} < {floor:.3}, the \
+                 larger of 1 % of their size and 1.96 standard errors of their difference)",
                 upper - lower
             ));
         }
@@ -207,9 +240,9 @@ pub fn write(
     );
     let mut normalisers = BTreeMap::new();
     for task in &cells.tasks {
-        let r = cells.get(task, "random").mean();
-        let z = cells.get(task, "zero").mean();
-        let n = Normaliser::from_baselines(r, z);
+        let (random, zero) = (cells.get(task, "random"), cells.get(task, "zero"));
+        let (r, z) = (random.mean(), zero.mean());
+        let n = Normaliser::from_baselines(BaselineScore::of(&random), BaselineScore::of(&zero));
         let show = |v: Option<f64>| v.map_or("—".into(), |v| format!("{v:.2}"));
         let text = match &n {
             Normaliser::Range { lower, upper } => format!("[{lower:.2}, {upper:.2}]"),
@@ -424,21 +457,47 @@ mod tests {
         assert_eq!(p, [0.625, 0.375, 1.0, 0.0]);
     }
 
+    /// A baseline of `mean` with no spread over 100 episodes.
+    fn exact(mean: f64) -> Option<BaselineScore> {
+        Some(BaselineScore {
+            mean,
+            std: 0.0,
+            episodes: 100,
+        })
+    }
+
     #[test]
     fn normalisers_and_the_degenerate_denominator() {
         // Hopper-like: random 17.1, zero 116.4 → 116.4 is 1, 17.1 is 0, 66.75 is 0.5.
-        let n = Normaliser::from_baselines(Some(17.1), Some(116.4));
+        let n = Normaliser::from_baselines(exact(17.1), exact(116.4));
         assert_eq!(n.apply(116.4), Some(1.0));
         assert_eq!(n.apply(17.1), Some(0.0));
         assert!((n.apply(66.75).unwrap() - 0.5).abs() < 1e-12);
         // Reacher-like (zero better than random, both negative): lower −102, upper −29.
-        let n = Normaliser::from_baselines(Some(-102.0), Some(-29.0));
+        let n = Normaliser::from_baselines(exact(-102.0), exact(-29.0));
         assert_eq!(n.apply(-29.0), Some(1.0));
+        // Swimmer under `released` (docs/results/released): random 0.079 ± 4.912, zero 0.156 ± 4.580, 100 episodes
+        // each. SE of the difference = √(4.912²/100 + 4.580²/100) = 0.6716, × 1.96 = 1.316 > range 0.077: noise.
+        let swimmer = |mean, std| {
+            Some(BaselineScore {
+                mean,
+                std,
+                episodes: 100,
+            })
+        };
+        let n = Normaliser::from_baselines(swimmer(0.079, 4.912), swimmer(0.156, 4.580));
+        assert!(
+            matches!(&n, Normaliser::Degenerate(why) if why.contains("1.316")),
+            "{n:?}"
+        );
+        // The same spread around Hopper's far-apart means is no reason to leave it out (SE ≈ 1.04 ≪ 99).
+        let n = Normaliser::from_baselines(swimmer(17.063, 9.175), swimmer(116.404, 4.807));
+        assert!(matches!(n, Normaliser::Range { .. }), "{n:?}");
         // Indistinguishable baselines (range 0.5 < 1 % of 100) and a missing one are left out, by name.
         for n in [
-            Normaliser::from_baselines(Some(100.0), Some(100.5)),
-            Normaliser::from_baselines(Some(0.0), Some(0.0)),
-            Normaliser::from_baselines(None, Some(3.0)),
+            Normaliser::from_baselines(exact(100.0), exact(100.5)),
+            Normaliser::from_baselines(exact(0.0), exact(0.0)),
+            Normaliser::from_baselines(None, exact(3.0)),
         ] {
             assert!(matches!(n, Normaliser::Degenerate(_)), "{n:?}");
             assert_eq!(n.apply(1.0), None);

@@ -22,6 +22,8 @@ pub struct Cell {
     pub seed_means: Vec<f64>,
     /// Per-seed std of the evaluation return of the finished runs.
     pub seed_stds: Vec<f64>,
+    /// Per-seed number of test episodes of the finished runs.
+    pub seed_episodes: Vec<u32>,
     /// Seeds found without `eval.json`.
     pub unfinished_seeds: Vec<u64>,
 }
@@ -74,6 +76,7 @@ impl Cells {
                     cell.seeds.push(run.key.seed);
                     cell.seed_means.push(eval.mean);
                     cell.seed_stds.push(eval.std);
+                    cell.seed_episodes.push(eval.episodes);
                 }
                 None => cell.unfinished_seeds.push(run.key.seed),
             }
