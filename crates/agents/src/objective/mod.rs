@@ -73,7 +73,7 @@ impl PolicyBatch<'_> {
     pub fn check(&self) -> Result<()> {
         let b = self.batch_size();
         let bn = b * self.n_actions;
-        for (what, len, expected) in [
+        let lengths = [
             ("actions", self.actions.len(), bn),
             ("old_log_prob", self.old_log_prob.len(), b),
             ("old_mean", self.old_mean.len(), bn),
@@ -90,15 +90,8 @@ impl PolicyBatch<'_> {
                 self.params_old[1].len(),
                 self.params[1].len(),
             ),
-        ] {
-            if len != expected {
-                return Err(AgentError::Shape {
-                    what: format!("PolicyBatch.{what}"),
-                    expected,
-                    got: len,
-                });
-            }
-        }
+        ];
+        check_lengths("PolicyBatch", &lengths)?;
         if b == 0 {
             return Err(AgentError::Shape {
                 what: "PolicyBatch.advantages (empty batch)".into(),
@@ -126,21 +119,28 @@ impl PolicyGrads<'_> {
     /// θ: the lengths of [`PolicyBatch::params`]), so that a caller's short buffer is an error, not an index panic.
     pub fn check(&self, batch: &PolicyBatch<'_>) -> Result<()> {
         let bn = batch.batch_size() * batch.n_actions;
-        for (what, len, expected) in [
-            ("mean", self.mean.len(), bn),
-            ("log_std", self.log_std.len(), bn),
-            ("params[0]", self.params[0].len(), batch.params[0].len()),
-            ("params[1]", self.params[1].len(), batch.params[1].len()),
-        ] {
-            if len != expected {
-                return Err(AgentError::Shape {
-                    what: format!("PolicyGrads.{what}"),
-                    expected,
-                    got: len,
-                });
-            }
-        }
-        Ok(())
+        check_lengths(
+            "PolicyGrads",
+            &[
+                ("mean", self.mean.len(), bn),
+                ("log_std", self.log_std.len(), bn),
+                ("params[0]", self.params[0].len(), batch.params[0].len()),
+                ("params[1]", self.params[1].len(), batch.params[1].len()),
+            ],
+        )
+    }
+}
+
+/// The first buffer of `owner` whose length is not the expected one, as a [`AgentError::Shape`] naming
+/// `owner.buffer`: `lengths` holds (buffer, length, expected length).
+fn check_lengths(owner: &str, lengths: &[(&str, usize, usize)]) -> Result<()> {
+    match lengths.iter().find(|(_, len, expected)| len != expected) {
+        Some(&(what, len, expected)) => Err(AgentError::Shape {
+            what: format!("{owner}.{what}"),
+            expected,
+            got: len,
+        }),
+        None => Ok(()),
     }
 }
 
