@@ -148,11 +148,9 @@ pub fn write_run(
     seed: u64,
 ) -> anyhow::Result<BaselineEval> {
     let started = std::time::Instant::now();
-    let cpu_started = agents::run::thread_cpu_seconds();
+    let cpu_clock = agents::run::ThreadCpuClock::start();
     let eval = evaluate(task, baseline, episodes, episode_cap, seed)?;
-    let cpu_time_s = agents::run::thread_cpu_seconds()
-        .zip(cpu_started)
-        .map(|(now, then)| now - then);
+    let cpu_time_s = cpu_clock.elapsed_s();
     let spec = task.spec();
     let run = RunInfo {
         profile: profile.name.to_owned(),

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 
-use agents::run_record::{RECORD_FILE, RunRecord, code_version};
+use agents::run_record::{RECORD_FILE, RunRecord, UNKNOWN_CODE_VERSION, code_version};
 
 /// Arguments of `cargo xtask record`.
 #[derive(Debug, clap::Args)]
@@ -77,15 +77,13 @@ pub fn record_of_finished(dir: &Path, variant: Option<String>) -> anyhow::Result
 /// The code version the trainer recorded in `dir/record.json`, when it is evidence (see the module docs).
 fn trainer_code_version(dir: &Path) -> anyhow::Result<String> {
     let path = dir.join(RECORD_FILE);
-    if !path.is_file() {
-        return Ok("unknown".to_owned());
+    if path.is_file() {
+        let trained = RunRecord::read(&path)?;
+        if trained.version >= 2 {
+            return Ok(trained.code_version);
+        }
     }
-    let trained = RunRecord::read(&path)?;
-    Ok(if trained.version >= 2 {
-        trained.code_version
-    } else {
-        "unknown".to_owned()
-    })
+    Ok(UNKNOWN_CODE_VERSION.to_owned())
 }
 
 fn write_record(

@@ -38,6 +38,9 @@ pub const KL_LIMIT: f64 = 1.0;
 /// ΔD_KL's share above this is the paper's Figure 4 claim ("over 90 %").
 pub const SHARE_CLAIM: f64 = 0.9;
 
+/// The code version of a record whose training code is not known.
+pub const UNKNOWN_CODE_VERSION: &str = "unknown";
+
 static CODE_VERSION: OnceLock<String> = OnceLock::new();
 
 /// Sets the code version (git commit) recorded by every record this process writes; the first call wins. `xtask`
@@ -51,7 +54,7 @@ pub fn code_version() -> String {
     CODE_VERSION
         .get()
         .cloned()
-        .unwrap_or_else(|| "unknown".to_owned())
+        .unwrap_or_else(|| UNKNOWN_CODE_VERSION.to_owned())
 }
 
 /// Count, mean, minimum and maximum of every non-empty value of a column (not of bins).

@@ -10,6 +10,27 @@ pub fn thread_cpu_seconds() -> Option<f64> {
     parse_schedstat(&text)
 }
 
+/// A stopwatch of the calling thread's CPU time: started where a piece of work begins, read on the same thread.
+#[derive(Debug, Clone, Copy)]
+pub struct ThreadCpuClock {
+    started: Option<f64>,
+}
+
+impl ThreadCpuClock {
+    /// Starts the clock on the calling thread.
+    pub fn start() -> Self {
+        Self {
+            started: thread_cpu_seconds(),
+        }
+    }
+
+    /// CPU seconds the calling thread has run since [`ThreadCpuClock::start`], or none where the platform does not
+    /// say.
+    pub fn elapsed_s(&self) -> Option<f64> {
+        Some(thread_cpu_seconds()? - self.started?)
+    }
+}
+
 fn parse_schedstat(text: &str) -> Option<f64> {
     let ns: u64 = text.split_whitespace().next()?.parse().ok()?;
     Some(ns as f64 * 1e-9)

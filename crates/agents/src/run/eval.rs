@@ -16,14 +16,13 @@ use crate::error::{AgentError, Result};
 use crate::lock::RunLock;
 use crate::normalizer::ObsNormalizer;
 use crate::policy::Policy;
-use crate::record::EvalResult;
+use crate::record::{EvalResult, files};
 use crate::trainer::sample_action;
 
 use super::config_file::read_config_file;
 use super::folder::load_state;
 use super::runner::clip_to_box;
 use super::{EnvFactory, default_env, streams};
-use crate::record::files;
 
 /// Runs `episodes` test episodes of `policy` (frozen observation statistics), with the evaluation seed streams of
 /// `config.seed` (independent of training). Deterministic: the mean action; otherwise sampled actions. Actions are

@@ -61,12 +61,17 @@ pub(super) struct RunState {
     pub(super) cpu_time_s: Option<f64>,
 }
 
-/// The checkpoint at `path`, of either version; any failure names it.
-pub(super) fn load_state(path: &Path) -> Result<RunState> {
-    let failed = |e: nn::checkpoint::CheckpointError| AgentError::Checkpoint {
+/// A checkpoint failure at `path`, as the run reports it.
+fn checkpoint_error(path: &Path) -> impl Fn(nn::checkpoint::CheckpointError) -> AgentError + '_ {
+    move |e| AgentError::Checkpoint {
         path: path.to_owned(),
         reason: e.to_string(),
-    };
+    }
+}
+
+/// The checkpoint at `path`, of either version; any failure names it.
+pub(super) fn load_state(path: &Path) -> Result<RunState> {
+    let failed = checkpoint_error(path);
     match nn::checkpoint::load::<(RunState, Option<f64>)>(path, CHECKPOINT_KIND) {
         Ok((mut state, cpu_time_s)) => {
             state.cpu_time_s = cpu_time_s;
@@ -83,12 +88,8 @@ pub(super) fn load_state(path: &Path) -> Result<RunState> {
 
 /// The checkpoint payload of `state` as [`load_state`] reads it back.
 pub(super) fn save_state(path: &Path, state: &RunState) -> Result<()> {
-    nn::checkpoint::save_atomic(path, CHECKPOINT_KIND, &checkpoint_payload(state)).map_err(|e| {
-        AgentError::Checkpoint {
-            path: path.to_owned(),
-            reason: e.to_string(),
-        }
-    })
+    nn::checkpoint::save_atomic(path, CHECKPOINT_KIND, &checkpoint_payload(state))
+        .map_err(checkpoint_error(path))
 }
 
 /// What [`CHECKPOINT_KIND`] encodes: the state, then its CPU time.

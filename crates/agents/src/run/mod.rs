@@ -50,7 +50,7 @@ pub use folder::{CHECKPOINT_KIND, checkpoint_finished};
 pub use streams::stream_seed;
 
 use config_file::parse_task;
-pub use cpu_time::thread_cpu_seconds;
+pub use cpu_time::{ThreadCpuClock, thread_cpu_seconds};
 use eval::evaluate_both_in;
 use folder::load_state;
 use runner::{FirstStep, LoopState, Runner};

@@ -16,16 +16,15 @@ use crate::normalizer::{ObsNormalizer, RewardScaler};
 use crate::objective::Coefficient;
 use crate::policy::Policy;
 use crate::record::{
-    CsvAppender, EPISODES_HEADER, EpisodeRow, METRICS_HEADER, MetricsRow, RunInfo,
+    CsvAppender, EPISODES_HEADER, EpisodeRow, METRICS_HEADER, MetricsRow, RunInfo, files,
     machine_description, truncate_csv, write_atomic,
 };
 use crate::trainer::{Agent, Rollout, UpdateStats, sample_action};
 
 use super::config_file::Facts;
-use super::cpu_time::thread_cpu_seconds;
+use super::cpu_time::ThreadCpuClock;
 use super::folder::{CHECKPOINT_KIND, EpisodeProgress, RunState, checkpoint_payload, save_state};
 use super::{Progress, streams};
-use crate::record::files;
 
 /// The part of the training loop's state that a checkpoint restores or a fresh start initialises.
 pub(super) struct LoopState {
@@ -192,8 +191,8 @@ pub(super) struct Runner {
     out_dir: PathBuf,
     state: LoopState,
     started: Instant,
-    /// The thread's CPU time when this process took the run over (none where the platform does not say).
-    cpu_started: Option<f64>,
+    /// The training thread's CPU time since this process took the run over.
+    cpu_clock: ThreadCpuClock,
     last_row: Option<String>,
     last_return: Option<f64>,
     /// The environment's current (raw) observation.
@@ -221,7 +220,7 @@ impl Runner {
             out_dir: out_dir.to_owned(),
             state,
             started: Instant::now(),
-            cpu_started: thread_cpu_seconds(),
+            cpu_clock: ThreadCpuClock::start(),
             last_row: None,
             last_return: None,
             obs_raw: Vec::new(),
@@ -313,7 +312,7 @@ impl Runner {
 
     /// This run's training CPU time so far, resumes included; none when any part of it is unknown.
     fn cpu_time(&self) -> Option<f64> {
-        Some(self.state.cpu_offset_s? + (thread_cpu_seconds()? - self.cpu_started?))
+        Some(self.state.cpu_offset_s? + self.cpu_clock.elapsed_s()?)
     }
 
     fn budget_done(&self) -> u64 {
