@@ -2,10 +2,14 @@
 //! thread CPU time is its cost however many runs share the machine (its wall time is not, under contention).
 //!
 //! Read from Linux's `/proc/thread-self/schedstat` (first field: nanoseconds on a CPU), which needs no `unsafe` and
-//! no dependency; elsewhere, or if the file is unreadable, the time is unknown and nothing claims otherwise.
+//! no dependency; elsewhere, or if the file is unreadable, the time is unknown and nothing claims otherwise. The
+//! kernel brings that counter up to date only at scheduler events, so a thread that has run alone on its core since
+//! the last one reads a stale value (measured here: unchanged across 20 M loop iterations); a `sched_yield` first
+//! is such an event, and costs one system call per reading (a reading is taken per checkpoint, not per step).
 
 /// Seconds the calling thread has run on a CPU, or none where the platform does not say.
 pub fn thread_cpu_seconds() -> Option<f64> {
+    std::thread::yield_now();
     let text = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
     parse_schedstat(&text)
 }
