@@ -629,28 +629,27 @@ mod tests {
             facts,
         )
         .unwrap();
-        let mut summed = agents::profile::paper("hopper", agents::config::Algo::PpoClip, 0);
-        for set in [SIGMA, BATCH, ADVNORM] {
-            let (key, value) = set.split_once('=').unwrap();
-            summed.apply_set(key, value).unwrap();
-        }
-        // Only the name and the unused σ floor of the softplus head may differ.
-        summed.profile = filled.profile.clone();
-        summed.policy.sigma_min = filled.policy.sigma_min;
-        assert_eq!(filled, summed);
+        let apply = |config: &mut agents::config::Config, sets: &[&str]| {
+            for set in sets {
+                let (key, value) = set.split_once('=').unwrap();
+                config.apply_set(key, value).unwrap();
+            }
+        };
+        // `paper` plus `sets`, with the two keys that may differ (the name and the unused σ floor of the softplus
+        // head) taken from the profile.
+        let paper_plus = |sets: &[&str]| {
+            let mut summed = agents::profile::paper("hopper", agents::config::Algo::PpoClip, 0);
+            apply(&mut summed, sets);
+            summed.profile = filled.profile.clone();
+            summed.policy.sigma_min = filled.policy.sigma_min;
+            summed
+        };
+        assert_eq!(filled, paper_plus(&[SIGMA, BATCH, ADVNORM]));
 
         // The leave-one-out is `paper` with σ and batching only.
         let mut left_out = filled.clone();
-        let (key, value) = NO_ADVNORM.split_once('=').unwrap();
-        left_out.apply_set(key, value).unwrap();
-        let mut two = agents::profile::paper("hopper", agents::config::Algo::PpoClip, 0);
-        for set in [SIGMA, BATCH] {
-            let (key, value) = set.split_once('=').unwrap();
-            two.apply_set(key, value).unwrap();
-        }
-        two.profile = filled.profile.clone();
-        two.policy.sigma_min = filled.policy.sigma_min;
-        assert_eq!(left_out, two);
+        apply(&mut left_out, &[NO_ADVNORM]);
+        assert_eq!(left_out, paper_plus(&[SIGMA, BATCH]));
     }
 
     #[test]
