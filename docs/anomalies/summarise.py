@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """Summaries behind docs/REPRODUCTION.md, "Anomalies, measured" (standard library only).
 
-  summarise.py terms [--hopper] FILE...
+  summarise.py terms [--hopper|--ant] FILE...
                                     per evaluation mode of each `cargo xtask eval --terms FILE` CSV: return, length,
                                     the reward terms summed per episode, saturated share, mean sigma, how episodes end
-                                    (--hopper: which Gymnasium-v4 termination condition the final observation breaks)
+                                    (--hopper, --ant: which Gymnasium-v4 termination condition the final observation
+                                    breaks)
   summarise.py sigma RUN_DIR [BINS] sigma over training from metrics.csv's entropy, beside the training return of
                                     episodes.csv and the largest per-update KL, in BINS equal slices of the run
 """
@@ -28,7 +29,22 @@ def hopper_cause(obs):
     return "state bound"
 
 
-def terms(paths, hopper):
+# Ant-v4 (same spec): healthy iff every entry of qpos and qvel is finite and 0.2 <= z <= 1.0, inclusive. The
+# observation starts with z = qpos[2].
+def ant_cause(obs):
+    if not all(math.isfinite(v) for v in obs):
+        return "non-finite"
+    if obs[0] > 1.0:
+        return "z>1"
+    if obs[0] < 0.2:
+        return "z<0.2"
+    return "none"
+
+
+CAUSES = {"--hopper": hopper_cause, "--ant": ant_cause}
+
+
+def terms(paths, cause):
     for path in paths:
         rows = list(csv.DictReader(open(path)))
         for mode in ("deterministic", "stochastic"):
@@ -44,18 +60,19 @@ def terms(paths, hopper):
                 if x["unstable"] == "true":
                     end = "unstable"
                 elif x["terminated"] == "true":
-                    end = hopper_cause(obs) if hopper else "terminated"
+                    end = cause(obs) if cause else "terminated"
                 else:
                     end = "cap"
                 ends[end] = ends.get(end, 0) + 1
             lengths = sorted(int(x["length"]) for x in r)
             quartiles = st.quantiles(lengths, n=4) if len(lengths) > 1 else lengths * 3
             extra = ""
-            if hopper:
+            if cause:
                 ended = [[float(v) for v in x["final_obs"].split()] for x in r if x["terminated"] == "true"]
                 if ended:
-                    extra = (f", at termination z {min(o[0] for o in ended):.3f} … {max(o[0] for o in ended):.3f} and "
-                             f"angle {min(o[1] for o in ended):.4f} … {max(o[1] for o in ended):.4f}")
+                    extra = f", at termination z {min(o[0] for o in ended):.3f} … {max(o[0] for o in ended):.3f}"
+                    if cause is hopper_cause:
+                        extra += f" and angle {min(o[1] for o in ended):.4f} … {max(o[1] for o in ended):.4f}"
             print(
                 f"{path} {mode}: {len(r)} episodes, return {st.mean(ret):.2f} ± {st.pstdev(ret):.2f}, "
                 f"length mean {st.mean(lengths):.1f} min/quartiles/max {lengths[0]}/{quartiles[0]:g}/{quartiles[1]:g}/"
@@ -93,8 +110,8 @@ def sigma(run, bins):
 
 if __name__ == "__main__":
     if len(sys.argv) >= 3 and sys.argv[1] == "terms":
-        hopper = sys.argv[2] == "--hopper"
-        terms(sys.argv[3 if hopper else 2:], hopper)
+        cause = CAUSES.get(sys.argv[2])
+        terms(sys.argv[3 if cause else 2:], cause)
     elif len(sys.argv) in (3, 4) and sys.argv[1] == "sigma":
         sigma(sys.argv[2], int(sys.argv[3]) if len(sys.argv) == 4 else 10)
     else:
