@@ -563,8 +563,13 @@ fn summarise(
                 y_label: "episode return".into(),
                 series,
             };
-            figures::save(&plot, &out.join(format!("ablation_{task}_{algo}")))?;
-            written += 2;
+            written += figures::save(
+                &plot,
+                &out.join(format!("ablation_{task}_{algo}")),
+                figures::Formats::PngSvg,
+            )?
+            .paths()
+            .count();
         }
     }
     Ok(written)

@@ -73,6 +73,9 @@ pub struct Args {
     /// Seed of the bootstrap's generator.
     #[arg(long, default_value_t = 0)]
     pub bootstrap_seed: u64,
+    /// Figure files: `png-svg` (both) or `png` (what `docs/results/` commits; the reports then link no SVG).
+    #[arg(long, value_enum, default_value_t = figures::Formats::PngSvg)]
+    pub formats: figures::Formats,
 }
 
 impl Default for Args {
@@ -87,6 +90,7 @@ impl Default for Args {
             smooth_updates: 50,
             resamples: 10_000,
             bootstrap_seed: 0,
+            formats: figures::Formats::PngSvg,
         }
     }
 }
@@ -109,7 +113,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             .out
             .clone()
             .unwrap_or_else(|| PathBuf::from("results/figures"));
-        let figs = kl_figures::write_kl_figures(&out, args.grid)?;
+        let figs = kl_figures::write_kl_figures(&out, args.grid, args.formats)?;
         let summary = out.join("kl_maxima.md");
         write_text(
             &summary,
@@ -189,10 +193,6 @@ fn join_or_none<'a>(items: impl Iterator<Item = &'a String>) -> String {
     }
 }
 
-fn relative(out: &Path, file: &Path) -> String {
-    file.strip_prefix(out).unwrap_or(file).display().to_string()
-}
-
 fn write_profile(profile: &str, runs: &[&Run], out: &Path, args: &Args) -> anyhow::Result<Written> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut files = Vec::new();
@@ -212,13 +212,13 @@ fn write_profile(profile: &str, runs: &[&Run], out: &Path, args: &Args) -> anyho
     put("stats.md", &stats_md)?;
     put("stats.csv", &stats_csv)?;
 
-    let fig4 = curves::write_fig4(out, &cells.tasks, runs, args.smooth_updates)?;
+    let fig4 = curves::write_fig4(out, &cells.tasks, runs, args.smooth_updates, args.formats)?;
     let shares: Vec<curves::ShareSummary> = fig4.iter().map(|(s, _)| s.clone()).collect();
     let claims = verdicts::claims(&cells, &shares);
     let verdicts_md = verdicts::markdown(profile, &claims);
     put("verdicts.md", &verdicts_md)?;
 
-    let answer = answer::write(profile, out, &cells, &bootstrap)?;
+    let answer = answer::write(profile, out, &cells, &bootstrap, args.formats)?;
     put("answer.md", &answer.markdown)?;
     put("answer.csv", &answer.csv)?;
     let health_md = health::markdown(profile, runs);
@@ -233,8 +233,8 @@ fn write_profile(profile: &str, runs: &[&Run], out: &Path, args: &Args) -> anyho
     put("health.md", &health_md)?;
     put("eval_modes.md", &health::eval_modes(profile, &cells, runs))?;
 
-    let fig5 = curves::write_fig5(out, &cells.tasks, runs, args.smooth_episodes)?;
-    let kl = kl_figures::write_kl_figures(out, args.grid)?;
+    let fig5 = curves::write_fig5(out, &cells.tasks, runs, args.smooth_episodes, args.formats)?;
+    let kl = kl_figures::write_kl_figures(out, args.grid, args.formats)?;
 
     let report = report_markdown(
         profile,
@@ -263,10 +263,13 @@ fn write_profile(profile: &str, runs: &[&Run], out: &Path, args: &Args) -> anyho
         1,
     );
     put("report.md", &report)?;
-    files.extend(answer.figure.into_iter().flatten());
-    files.extend(fig4.into_iter().flat_map(|(_, f)| f));
-    files.extend(fig5.into_iter().flat_map(|f| f.files));
-    files.extend(kl.files);
+    let figures = answer
+        .figure
+        .iter()
+        .chain(fig4.iter().map(|(_, f)| f))
+        .chain(fig5.iter().map(|f| &f.files))
+        .chain(&kl.files);
+    files.extend(figures.flat_map(|f| f.paths()).cloned());
     Ok(Written {
         profile: profile.to_string(),
         out: out.to_path_buf(),
@@ -299,7 +302,7 @@ fn report_markdown(
     out: &Path,
     args: &Args,
     cells: &table::Cells,
-    fig4: &[(curves::ShareSummary, [PathBuf; 2])],
+    fig4: &[(curves::ShareSummary, figures::Saved)],
     fig5: &[curves::Fig5],
     kl: &kl_figures::KlFigures,
     verdicts_md: &str,
@@ -433,13 +436,15 @@ fn report_markdown(
         "## Figures 2 and 3: KL and ΔD_KL between 1-D Gaussians\n"
     );
     let _ = writeln!(md, "{}", kl.markdown);
-    for grid in &kl.grids {
+    // write_kl_figures saves each panel's Figure 2, then its Figure 3.
+    for (grid, saved) in kl.grids.iter().zip(kl.files.chunks(2)) {
         let l = grid.panel.letter;
         let _ = writeln!(
             md,
-            "- ({l}): [fig2_kl_{l}.png](fig2_kl_{l}.png) ([svg](fig2_kl_{l}.svg)) — {}; \
-             [fig3_dkl_{l}.png](fig3_dkl_{l}.png) ([svg](fig3_dkl_{l}.svg)) — {}",
+            "- ({l}): {} — {}; {} — {}",
+            saved[0].links(out, &format!("fig2_kl_{l}.png")),
             grid.kl_figure().scale.describe(),
+            saved[1].links(out, &format!("fig3_dkl_{l}.png")),
             grid.delta_figure().scale.describe()
         );
     }
@@ -461,10 +466,9 @@ fn report_markdown(
         for (s, files) in fig4 {
             let _ = writeln!(
                 md,
-                "- {}: [png]({}) ([svg]({}))",
+                "- {}: {}",
                 published::task_label(&s.task),
-                relative(out, &files[0]),
-                relative(out, &files[1])
+                files.links(out, "png")
             );
         }
         md.push('\n');
@@ -503,10 +507,9 @@ fn report_markdown(
                 .collect();
             let _ = writeln!(
                 md,
-                "- {}: [png]({}) ([svg]({})) — {}",
+                "- {}: {} — {}",
                 published::task_label(task),
-                relative(out, &files[0]),
-                relative(out, &files[1]),
+                files.links(out, "png"),
                 notes.join("; ")
             );
         }

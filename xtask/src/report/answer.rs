@@ -25,7 +25,7 @@
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -208,8 +208,8 @@ pub struct Answer {
     pub markdown: String,
     /// `answer.csv`'s text.
     pub csv: String,
-    /// The performance-profile figure (PNG, SVG), when any task could be normalised.
-    pub figure: Option<[PathBuf; 2]>,
+    /// The performance-profile figure, when any task could be normalised.
+    pub figure: Option<figures::Saved>,
 }
 
 fn fmt_interval(i: &Interval) -> String {
@@ -222,6 +222,7 @@ pub fn write(
     out: &Path,
     cells: &Cells,
     bootstrap: &Bootstrap,
+    formats: figures::Formats,
 ) -> anyhow::Result<Answer> {
     let mut md = format!(
         "# The answer page's statistics — profile `{profile}`\n\n\
@@ -402,12 +403,12 @@ pub fn write(
             y_label: "fraction of runs > τ".into(),
             series,
         };
-        let files = figures::save(&plot, &out.join("fig_performance_profiles"))?;
+        let files = figures::save(&plot, &out.join("fig_performance_profiles"), formats)?;
         let _ = writeln!(
             md,
-            "\n## Performance profiles\n\n[png](fig_performance_profiles.png) ([svg](fig_performance_profiles.svg)): \
-             for each τ, the fraction of each algorithm's runs whose normalised score exceeds τ, averaged over the \
-             normalised tasks."
+            "\n## Performance profiles\n\n{}: for each τ, the fraction of each algorithm's runs whose normalised \
+             score exceeds τ, averaged over the normalised tasks.",
+            files.links(out, "png")
         );
         Some(files)
     };

@@ -15,7 +15,7 @@
 //!   paper's figure.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use super::figures::{self, BandPlot, BandSeries, SharePlot};
 use super::load::{Run, Series, Summary};
@@ -79,8 +79,8 @@ pub struct CurveSummary {
 pub struct Fig5 {
     /// Task.
     pub task: String,
-    /// PNG and SVG.
-    pub files: [PathBuf; 2],
+    /// The figure's files.
+    pub files: figures::Saved,
     /// One entry per algorithm drawn.
     pub curves: Vec<CurveSummary>,
 }
@@ -118,12 +118,13 @@ pub(crate) fn learning_band(seeds: &[&&Run], window: usize) -> Vec<(f64, f64, f6
         .collect()
 }
 
-/// Writes `fig5_<task>.png/.svg` for every task with episode logs; returns the files and a summary.
+/// Writes `fig5_<task>` (see [`figures::Formats`]) for every task with episode logs; returns the files and a summary.
 pub fn write_fig5(
     out: &Path,
     tasks: &[String],
     runs: &[&Run],
     window: usize,
+    formats: figures::Formats,
 ) -> anyhow::Result<Vec<Fig5>> {
     let mut written = Vec::new();
     for task in tasks {
@@ -169,7 +170,7 @@ pub fn write_fig5(
             y_label: "episode return".into(),
             series,
         };
-        let files = figures::save(&plot, &out.join(format!("fig5_{task}")))?;
+        let files = figures::save(&plot, &out.join(format!("fig5_{task}")), formats)?;
         written.push(Fig5 {
             task: task.clone(),
             files,
@@ -226,13 +227,14 @@ pub fn shares(run: &Run) -> Option<RunShares> {
     })
 }
 
-/// Writes `fig4_<task>.png/.svg` for every task with PPO-KL metrics; returns files and summaries.
+/// Writes `fig4_<task>` (see [`figures::Formats`]) for every task with PPO-KL metrics; returns files and summaries.
 pub fn write_fig4(
     out: &Path,
     tasks: &[String],
     runs: &[&Run],
     window: usize,
-) -> anyhow::Result<Vec<(ShareSummary, [PathBuf; 2])>> {
+    formats: figures::Formats,
+) -> anyhow::Result<Vec<(ShareSummary, figures::Saved)>> {
     let mut written = Vec::new();
     for task in tasks {
         let per_seed: Vec<_> = runs
@@ -283,7 +285,7 @@ pub fn write_fig4(
             rest_name: "|surrogate|".into(),
             points,
         };
-        let files = figures::save(&plot, &out.join(format!("fig4_{task}")))?;
+        let files = figures::save(&plot, &out.join(format!("fig4_{task}")), formats)?;
         written.push((summary, files));
     }
     Ok(written)

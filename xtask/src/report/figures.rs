@@ -1,4 +1,5 @@
-//! Drawing: every figure is written twice, as PNG and SVG, from one drawing routine.
+//! Drawing: every figure is written as PNG and, unless [`Formats::Png`] is asked for, as SVG, from one drawing
+//! routine.
 //!
 //! Text. Plotters' bitmap backend rasterises text only through a font library, and no system font is
 //! guaranteed on CI, so plotters' `ab_glyph` feature is enabled and DejaVu Sans is embedded from the
@@ -55,12 +56,48 @@ pub fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
     Ok(agents::record::write_atomic(path, text.as_bytes())?)
 }
 
-/// Draws `figure` into `<stem>.png` and `<stem>.svg`; returns both paths.
-pub fn save(figure: &impl Figure, stem: &Path) -> anyhow::Result<[PathBuf; 2]> {
+/// Which files [`save`] writes for each figure (`cargo xtask report --formats`).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Formats {
+    /// A PNG to read and an SVG to print.
+    #[default]
+    PngSvg,
+    /// The PNG alone: what `docs/results/` commits, so that its reports link only files that are there.
+    Png,
+}
+
+/// The files one figure was saved to.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Saved {
+    /// `<stem>.png`, always written.
+    pub png: PathBuf,
+    /// `<stem>.svg`, when the formats include it.
+    pub svg: Option<PathBuf>,
+}
+
+impl Saved {
+    /// Every file written.
+    pub fn paths(&self) -> impl Iterator<Item = &PathBuf> {
+        std::iter::once(&self.png).chain(&self.svg)
+    }
+
+    /// Markdown links relative to `out`: `[label](x.png)`, then ` ([svg](x.svg))` only when the SVG was written, so
+    /// a report never links a file it did not write.
+    pub fn links(&self, out: &Path, label: &str) -> String {
+        let relative = |p: &Path| p.strip_prefix(out).unwrap_or(p).display().to_string();
+        let mut md = format!("[{label}]({})", relative(&self.png));
+        if let Some(svg) = &self.svg {
+            md.push_str(&format!(" ([svg]({}))", relative(svg)));
+        }
+        md
+    }
+}
+
+/// Draws `figure` into `<stem>.png` and, with [`Formats::PngSvg`], `<stem>.svg`.
+pub fn save(figure: &impl Figure, stem: &Path, formats: Formats) -> anyhow::Result<Saved> {
     ensure_font()?;
     let (w, h) = figure.size();
     let png = stem.with_extension("png");
-    let svg = stem.with_extension("svg");
     // The bitmap backend picks its encoder from the extension, so the temporary name ends in .png.
     let png_tmp = stem.with_extension("partial.png");
     {
@@ -77,6 +114,10 @@ pub fn save(figure: &impl Figure, stem: &Path) -> anyhow::Result<[PathBuf; 2]> {
         std::fs::read(&png_tmp).with_context(|| format!("reading {}", png_tmp.display()))?;
     agents::record::write_atomic(&png, &png_bytes)?;
     std::fs::remove_file(&png_tmp).with_context(|| format!("removing {}", png_tmp.display()))?;
+    if formats == Formats::Png {
+        return Ok(Saved { png, svg: None });
+    }
+    let svg = stem.with_extension("svg");
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
@@ -87,7 +128,10 @@ pub fn save(figure: &impl Figure, stem: &Path) -> anyhow::Result<[PathBuf; 2]> {
         root.present().map_err(plot_err)?;
     }
     write_text(&svg, &text)?;
-    Ok([png, svg])
+    Ok(Saved {
+        png,
+        svg: Some(svg),
+    })
 }
 
 /// Viridis, sampled at nine evenly spaced points (matplotlib's table), interpolated linearly.

@@ -9,7 +9,7 @@
 //! quoted maxima do not depend on the resolution.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use anyhow::Context;
 use divergence::{DiagGaussian, try_kl, try_kl_asymmetry};
@@ -238,27 +238,33 @@ fn same_order(ours: f64, paper: f64) -> bool {
 pub struct KlFigures {
     /// Grids of panels a–d.
     pub grids: Vec<PanelGrid>,
-    /// Files written (PNG and SVG of each panel, both figures).
-    pub files: Vec<PathBuf>,
+    /// Files written (each panel of both figures, in the formats asked for).
+    pub files: Vec<figures::Saved>,
     /// Markdown section: the maxima table and the verdicts on the paper's quoted maxima.
     pub markdown: String,
 }
 
 /// Computes the four panels on an `n × n` grid and writes `fig2_kl_<panel>` and `fig3_dkl_<panel>`
-/// (PNG and SVG) into `out`.
-pub fn write_kl_figures(out: &Path, n: usize) -> anyhow::Result<KlFigures> {
+/// (in `formats`) into `out`.
+pub fn write_kl_figures(
+    out: &Path,
+    n: usize,
+    formats: figures::Formats,
+) -> anyhow::Result<KlFigures> {
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut grids = Vec::new();
     let mut files = Vec::new();
     for panel in PANELS {
         let grid = PanelGrid::compute(panel, n)?;
-        files.extend(figures::save(
+        files.push(figures::save(
             &grid.kl_figure(),
             &out.join(format!("fig2_kl_{}", panel.letter)),
+            formats,
         )?);
-        files.extend(figures::save(
+        files.push(figures::save(
             &grid.delta_figure(),
             &out.join(format!("fig3_dkl_{}", panel.letter)),
+            formats,
         )?);
         grids.push(grid);
     }

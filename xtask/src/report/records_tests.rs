@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use agents::run_record::{RECORD_FILE, RunRecord};
 
-use super::{Args, generate};
+use super::{Args, figures, generate};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("xtask-records-{}-{name}", std::process::id()));
@@ -242,6 +242,70 @@ fn the_report_from_records_equals_the_report_from_raw_folders() {
         "{err}"
     );
     for d in [raw, tree, out_raw, out_rec] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
+fn a_png_only_report_writes_and_links_no_svg() {
+    let (raw, out) = (scratch("png-raw"), scratch("png-out"));
+    fixture(&raw);
+    let written = generate(&Args {
+        results: vec![raw.clone()],
+        out: Some(out.clone()),
+        grid: 8,
+        resamples: 50,
+        formats: figures::Formats::Png,
+        ..Args::default()
+    })
+    .unwrap();
+    let files: Vec<_> = std::fs::read_dir(&out)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    let pngs = files
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "png"))
+        .count();
+    // Figures 2 and 3 (4 panels each), Figure 4 and 5 for the fixture's tasks, and the performance profiles.
+    assert!(pngs >= 9, "{files:?}");
+    assert!(
+        !files
+            .iter()
+            .any(|p| p.extension().is_some_and(|e| e == "svg")),
+        "{files:?}"
+    );
+    assert_eq!(
+        written[0]
+            .files
+            .iter()
+            .filter(|p| p.extension().is_some_and(|e| e == "png"))
+            .count(),
+        pngs
+    );
+    for md in files
+        .iter()
+        .filter(|p| p.extension().is_some_and(|e| e == "md"))
+    {
+        let text = std::fs::read_to_string(md).unwrap();
+        assert!(!text.contains(".svg"), "{} links an SVG", md.display());
+    }
+    // Every PNG the report links is there.
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let linked: Vec<&str> = report
+        .split("](")
+        .skip(1)
+        .filter_map(|s| s.split(')').next())
+        .filter(|l| l.ends_with(".png"))
+        .collect();
+    assert!(linked.len() >= 8, "{report}");
+    for l in linked {
+        assert!(
+            out.join(l).is_file(),
+            "report.md links {l}, which was not written"
+        );
+    }
+    for d in [raw, out] {
         let _ = std::fs::remove_dir_all(d);
     }
 }
