@@ -222,14 +222,12 @@ fn write_profile(profile: &str, runs: &[&Run], out: &Path, args: &Args) -> anyho
     put("answer.md", &answer.markdown)?;
     put("answer.csv", &answer.csv)?;
     let health_md = health::markdown(profile, runs);
-    let flagged: Vec<String> = runs
+    let flags: Vec<Vec<String>> = runs
         .iter()
         .filter(|r| r.binned.metrics.is_some())
-        .filter_map(|r| {
-            let f = health::flags(r);
-            (!f.is_empty()).then(|| format!("`{}` ({})", r.key, f.join(", ")))
-        })
+        .map(|r| health::flags(r))
         .collect();
+    let flagged = health::flag_summary(flags.iter().map(Vec::as_slice));
     put("health.md", &health_md)?;
     put("eval_modes.md", &health::eval_modes(profile, &cells, runs))?;
 
@@ -252,13 +250,7 @@ fn write_profile(profile: &str, runs: &[&Run], out: &Path, args: &Args) -> anyho
         &format!(
             "Beyond the paper: [the answer page's statistics](answer.md) (normalised aggregate, probability of \
              improvement, performance profiles), [both evaluation modes](eval_modes.md), [run health](health.md) \
-             ({} run(s) flagged{}).\n\n## Where and how the runs were made",
-            flagged.len(),
-            if flagged.is_empty() {
-                String::new()
-            } else {
-                format!(": {}", flagged.join("; "))
-            }
+             ({flagged}; health.md names every run and its flags).\n\n## Where and how the runs were made"
         ),
         1,
     );

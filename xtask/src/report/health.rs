@@ -91,6 +91,31 @@ pub fn flags(run: &Run) -> Vec<String> {
     out
 }
 
+/// One line for report.md: how many runs are flagged, and how often each flag occurs (its name without the
+/// per-run count, e.g. "KL > 1"), in order of first appearance; health.md lists every run.
+pub fn flag_summary<'a>(per_run: impl IntoIterator<Item = &'a [String]>) -> String {
+    let mut runs = 0;
+    let mut kinds: Vec<(String, usize)> = Vec::new();
+    for flags in per_run {
+        if flags.is_empty() {
+            continue;
+        }
+        runs += 1;
+        for flag in flags {
+            let kind = flag.split(" (").next().unwrap_or(flag);
+            match kinds.iter_mut().find(|(k, _)| k == kind) {
+                Some((_, n)) => *n += 1,
+                None => kinds.push((kind.to_string(), 1)),
+            }
+        }
+    }
+    if runs == 0 {
+        return "no run flagged".into();
+    }
+    let by_kind: Vec<String> = kinds.iter().map(|(k, n)| format!("{k}: {n}")).collect();
+    format!("{runs} run(s) flagged; {}", by_kind.join(", "))
+}
+
 fn max_kl(run: &Run) -> Option<f64> {
     let m = run.binned.metrics.as_ref()?;
     ["kl_old_new", "kl_new_old"]
@@ -198,6 +223,23 @@ pub fn eval_modes(profile: &str, cells: &Cells, runs: &[&Run]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_flag_summary_counts_runs_and_each_kind_of_flag() {
+        let runs: Vec<Vec<String>> = vec![
+            vec!["KL > 1 (2 updates)".into(), "saturated (63 %)".into()],
+            vec![],
+            vec!["σ at its bound".into(), "KL > 1 (9 updates)".into()],
+        ];
+        assert_eq!(
+            flag_summary(runs.iter().map(Vec::as_slice)),
+            "2 run(s) flagged; KL > 1: 2, saturated: 1, σ at its bound: 1"
+        );
+        assert_eq!(
+            flag_summary(runs[1..2].iter().map(Vec::as_slice)),
+            "no run flagged"
+        );
+    }
 
     #[test]
     fn softplus_tanh_bounds() {
