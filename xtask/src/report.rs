@@ -2,7 +2,7 @@
 //! published values beside ours, statistics over seeds and a verdict per claim.
 //!
 //! ```text
-//! cargo xtask report --results results [--results more-results ...] [--out DIR] [--profile NAME]
+//! cargo xtask report --results results [--results more-results ...] [--out DIR] [--profile NAME] [--formats png]
 //! cargo xtask report --figures-only --out DIR      # Figures 2 and 3 only: no runs needed
 //! ```
 //!
@@ -15,7 +15,7 @@
 //! profile, into `--out` (default `results/<profile>/report/`): `table3.md/.csv`, `stats.md/.csv`,
 //! `verdicts.md`, `answer.md/.csv`, `eval_modes.md`, `health.md`, `report.md`, and the figures
 //! `fig2_kl_<a-d>`, `fig3_dkl_<a-d>`, `fig4_<task>`, `fig5_<task>`, `fig_performance_profiles` as PNG
-//! and SVG (see [`figures`] for how text is rendered without system fonts).
+//! and SVG, or PNG alone with `--formats png` (see [`figures`] for how text is rendered without system fonts).
 //!
 //! Modules: [`load`] reads folders, [`stats`] is the statistics (t distribution, Welch, IQM,
 //! bootstrap), [`published`] the paper's numbers, [`table`] Table 3, [`significance`] stats.md,
@@ -121,7 +121,11 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         )?;
         println!(
             "wrote {} figure files and {} into {}",
-            figs.files.len(),
+            figs.files
+                .iter()
+                .flatten()
+                .flat_map(figures::Saved::paths)
+                .count(),
             summary.display(),
             out.display()
         );
@@ -260,7 +264,7 @@ fn write_profile(profile: &str, runs: &[&Run], out: &Path, args: &Args) -> anyho
         .iter()
         .chain(fig4.iter().map(|(_, f)| f))
         .chain(fig5.iter().map(|f| &f.files))
-        .chain(&kl.files);
+        .chain(kl.files.iter().flatten());
     files.extend(figures.flat_map(|f| f.paths()).cloned());
     Ok(Written {
         profile: profile.to_string(),
@@ -428,15 +432,14 @@ fn report_markdown(
         "## Figures 2 and 3: KL and ΔD_KL between 1-D Gaussians\n"
     );
     let _ = writeln!(md, "{}", kl.markdown);
-    // write_kl_figures saves each panel's Figure 2, then its Figure 3.
-    for (grid, saved) in kl.grids.iter().zip(kl.files.chunks(2)) {
+    for (grid, [kl_saved, delta_saved]) in kl.grids.iter().zip(&kl.files) {
         let l = grid.panel.letter;
         let _ = writeln!(
             md,
             "- ({l}): {} — {}; {} — {}",
-            saved[0].links(out, &format!("fig2_kl_{l}.png")),
+            kl_saved.links(out, &format!("fig2_kl_{l}.png")),
             grid.kl_figure().scale.describe(),
-            saved[1].links(out, &format!("fig3_dkl_{l}.png")),
+            delta_saved.links(out, &format!("fig3_dkl_{l}.png")),
             grid.delta_figure().scale.describe()
         );
     }

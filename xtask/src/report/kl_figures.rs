@@ -238,8 +238,8 @@ fn same_order(ours: f64, paper: f64) -> bool {
 pub struct KlFigures {
     /// Grids of panels a–d.
     pub grids: Vec<PanelGrid>,
-    /// Files written (each panel of both figures, in the formats asked for).
-    pub files: Vec<figures::Saved>,
+    /// Per grid, the files of its Figure 2 and its Figure 3 panel (in the formats asked for).
+    pub files: Vec<[figures::Saved; 2]>,
     /// Markdown section: the maxima table and the verdicts on the paper's quoted maxima.
     pub markdown: String,
 }
@@ -256,16 +256,18 @@ pub fn write_kl_figures(
     let mut files = Vec::new();
     for panel in PANELS {
         let grid = PanelGrid::compute(panel, n)?;
-        files.push(figures::save(
-            &grid.kl_figure(),
-            &out.join(format!("fig2_kl_{}", panel.letter)),
-            formats,
-        )?);
-        files.push(figures::save(
-            &grid.delta_figure(),
-            &out.join(format!("fig3_dkl_{}", panel.letter)),
-            formats,
-        )?);
+        files.push([
+            figures::save(
+                &grid.kl_figure(),
+                &out.join(format!("fig2_kl_{}", panel.letter)),
+                formats,
+            )?,
+            figures::save(
+                &grid.delta_figure(),
+                &out.join(format!("fig3_dkl_{}", panel.letter)),
+                formats,
+            )?,
+        ]);
         grids.push(grid);
     }
     let markdown = maxima_markdown(&grids);
