@@ -226,7 +226,7 @@ fn write_profile(profile: &str, runs: &[&Run], out: &Path, args: &Args) -> anyho
     put("answer.md", &answer.markdown)?;
     put("answer.csv", &answer.csv)?;
     let health_md = health::markdown(profile, runs);
-    let flags: Vec<Vec<String>> = runs
+    let flags: Vec<Vec<health::Flag>> = runs
         .iter()
         .filter(|r| r.binned.metrics.is_some())
         .map(|r| health::flags(r))

@@ -61,51 +61,78 @@ pub fn final_sigma(run: &Run) -> Option<f64> {
     Some((last / n - 0.5 * (2.0 * std::f64::consts::PI).ln() - 0.5).exp())
 }
 
+/// One health flag of a run: what is wrong, and the run's own figure for it where there is one. Shown as
+/// `kind (detail)`, e.g. "KL > 1 (2 updates)".
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Flag {
+    /// What is wrong, the same words for every run ("KL > 1").
+    pub kind: &'static str,
+    /// This run's figure ("2 updates"), if the flag has one.
+    pub detail: Option<String>,
+}
+
+impl Flag {
+    fn new(kind: &'static str, detail: Option<String>) -> Self {
+        Self { kind, detail }
+    }
+}
+
+impl std::fmt::Display for Flag {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match &self.detail {
+            Some(detail) => write!(f, "{} ({detail})", self.kind),
+            None => f.write_str(self.kind),
+        }
+    }
+}
+
 /// The health flags of one run.
-pub fn flags(run: &Run) -> Vec<String> {
+pub fn flags(run: &Run) -> Vec<Flag> {
     let mut out = Vec::new();
     if let Some(sigma) = final_sigma(run) {
         if sigma < SIGMA_COLLAPSED {
-            out.push("σ collapsed".to_string());
+            out.push(Flag::new("σ collapsed", None));
         }
         if sigma > SIGMA_EXPLODED {
-            out.push("σ exploded".to_string());
+            out.push(Flag::new("σ exploded", None));
         }
         if sigma_bounds(run)
             .iter()
             .any(|b| (sigma - b).abs() <= BOUND_SLACK * b)
         {
-            out.push("σ at its bound".to_string());
+            out.push(Flag::new("σ at its bound", None));
         }
     }
     if let Some(c) = &run.binned.update_counts
         && c.kl_above_limit > 0
     {
-        out.push(format!("KL > 1 ({} updates)", c.kl_above_limit));
+        out.push(Flag::new(
+            "KL > 1",
+            Some(format!("{} updates", c.kl_above_limit)),
+        ));
     }
     if let Some(s) = run.eval.as_ref().and_then(|e| e.saturated)
         && s > SATURATED
     {
-        out.push(format!("saturated ({:.0} %)", 100.0 * s));
+        out.push(Flag::new("saturated", Some(format!("{:.0} %", 100.0 * s))));
     }
     out
 }
 
-/// One line for report.md: how many runs are flagged, and how often each flag occurs (its name without the
-/// per-run count, e.g. "KL > 1"), in order of first appearance; health.md lists every run.
-pub fn flag_summary<'a>(per_run: impl IntoIterator<Item = &'a [String]>) -> String {
+/// One line for report.md: how many runs are flagged, and how often each kind of flag occurs, in order of first
+/// appearance; health.md lists every run.
+pub fn flag_summary<'a>(per_run: impl IntoIterator<Item = &'a [Flag]>) -> String {
     let mut runs = 0;
-    let mut kinds: Vec<(String, usize)> = Vec::new();
+    let mut kinds: Vec<(&str, usize)> = Vec::new();
     for flags in per_run {
         if flags.is_empty() {
             continue;
         }
         runs += 1;
         for flag in flags {
-            let kind = flag.split(" (").next().unwrap_or(flag);
-            match kinds.iter_mut().find(|(k, _)| k == kind) {
+            match kinds.iter_mut().find(|(k, _)| *k == flag.kind) {
                 Some((_, n)) => *n += 1,
-                None => kinds.push((kind.to_string(), 1)),
+                None => kinds.push((flag.kind, 1)),
             }
         }
     }
@@ -165,7 +192,8 @@ pub fn markdown(profile: &str, runs: &[&Run]) -> String {
             if f.is_empty() {
                 "ok".into()
             } else {
-                format!("**{}**", f.join(", "))
+                let shown: Vec<String> = f.iter().map(Flag::to_string).collect();
+                format!("**{}**", shown.join(", "))
             }
         );
     }
@@ -226,10 +254,14 @@ mod tests {
 
     #[test]
     fn the_flag_summary_counts_runs_and_each_kind_of_flag() {
-        let runs: Vec<Vec<String>> = vec![
-            vec!["KL > 1 (2 updates)".into(), "saturated (63 %)".into()],
+        let detail = |kind, detail: &str| Flag::new(kind, Some(detail.to_owned()));
+        let runs: Vec<Vec<Flag>> = vec![
+            vec![detail("KL > 1", "2 updates"), detail("saturated", "63 %")],
             vec![],
-            vec!["σ at its bound".into(), "KL > 1 (9 updates)".into()],
+            vec![
+                Flag::new("σ at its bound", None),
+                detail("KL > 1", "9 updates"),
+            ],
         ];
         assert_eq!(
             flag_summary(runs.iter().map(Vec::as_slice)),
