@@ -8,6 +8,12 @@
                                     breaks)
   summarise.py sigma RUN_DIR [BINS] sigma over training from metrics.csv's entropy, beside the training return of
                                     episodes.csv and the largest per-update KL, in BINS equal slices of the run
+  summarise.py noise N WEIGHT       expected control cost per step, WEIGHT * sum_k E[clip(sigma z, -1, 1)^2] over N
+                                    action components with z ~ N(0, 1), of zero-mean exploration noise for a range of
+                                    sigma, and the sigma at which it equals a healthy reward of 1
+  summarise.py cross RUN_DIR SIGMA  the first update whose sigma (geometric mean, from the entropy) is below SIGMA,
+                                    with its env steps, the final sigma, the median per-update KL, and the mean
+                                    length and return of the first and the last tenth of the training episodes
 """
 import csv
 import json
@@ -108,11 +114,55 @@ def sigma(run, bins):
               f"(last update {sig[-1]:7.3f}), training return {ret:8.2f}, largest KL {kl:.3g}")
 
 
+def clipped_square(s):
+    # E[min(s^2 z^2, 1)] for z ~ N(0, 1): s^2 E[z^2; |z| < c] + P(|z| >= c) with c = 1/s, and
+    # E[z^2; |z| < c] = P(|z| < c) - 2 c phi(c).
+    c = 1 / s
+    inside = math.erf(c / math.sqrt(2))
+    phi = math.exp(-c * c / 2) / math.sqrt(2 * math.pi)
+    return s * s * (inside - 2 * c * phi) + (1 - inside)
+
+
+def noise(n, weight):
+    cost = lambda s: weight * n * clipped_square(s)
+    for s in (1.0, 0.9, 0.8, 0.7, 0.6, 0.5, 0.4, 0.3, 0.2, 0.14, 0.1):
+        print(f"  sigma {s:4.2f}: noise control cost {cost(s):.3f} per step")
+    lo, hi = 1e-3, 10.0
+    if cost(hi) < 1:
+        print("  the noise never costs 1 per step")
+        return
+    for _ in range(100):
+        mid = (lo + hi) / 2
+        lo, hi = (mid, hi) if cost(mid) < 1 else (lo, mid)
+    print(f"  break-even with a healthy reward of 1: sigma {lo:.3f}")
+
+
+def cross(run, threshold):
+    metrics = list(csv.DictReader(open(f"{run}/metrics.csv")))
+    n = json.load(open(f"{run}/run.json"))["act_dim"]
+    const = (1 + math.log(2 * math.pi)) / 2
+    sig = [math.exp(float(m["entropy"]) / n - const) for m in metrics]
+    first = next((i for i, s in enumerate(sig) if s < threshold), None)
+    at = "never" if first is None else f"at update {first + 1} of {len(sig)}, env step {metrics[first]['env_steps']}"
+    kl = st.median(float(m["kl_old_new"]) for m in metrics)
+    episodes = list(csv.DictReader(open(f"{run}/episodes.csv")))
+    tenth = max(1, len(episodes) // 10)
+    first, last = episodes[:tenth], episodes[-tenth:]
+    mean = lambda rows, key: st.mean(float(x[key]) for x in rows)
+    print(f"{run}: sigma below {threshold} {at}; final sigma {sig[-1]:.3f}; median per-update KL {kl:.3g}; "
+          f"training episodes, first/last tenth: length {mean(first, 'length'):.0f}/{mean(last, 'length'):.0f}, "
+          f"return {mean(first, 'return'):.1f}/{mean(last, 'return'):.1f}")
+
+
 if __name__ == "__main__":
     if len(sys.argv) >= 3 and sys.argv[1] == "terms":
         cause = CAUSES.get(sys.argv[2])
         terms(sys.argv[3 if cause else 2:], cause)
     elif len(sys.argv) in (3, 4) and sys.argv[1] == "sigma":
         sigma(sys.argv[2], int(sys.argv[3]) if len(sys.argv) == 4 else 10)
+    elif len(sys.argv) == 4 and sys.argv[1] == "noise":
+        noise(int(sys.argv[2]), float(sys.argv[3]))
+    elif len(sys.argv) == 4 and sys.argv[1] == "cross":
+        cross(sys.argv[2], float(sys.argv[3]))
     else:
         sys.exit(__doc__)
