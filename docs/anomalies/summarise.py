@@ -14,6 +14,9 @@
   summarise.py cross RUN_DIR SIGMA  the first update whose sigma (geometric mean, from the entropy) is below SIGMA,
                                     with its env steps, the final sigma, the median per-update KL, and the mean
                                     length and return of the first and the last tenth of the training episodes
+  summarise.py reach RUN_DIR TRACE  a `cargo xtask train --reach-trace TRACE` CSV joined with the run's metrics.csv
+                                    on the update: how many updates leave output differences where the CIM penalty
+                                    repels or rewards, and how those updates' KL compares with the others'
 """
 import csv
 import json
@@ -154,6 +157,30 @@ def cross(run, threshold):
           f"return {mean(first, 'return'):.1f}/{mean(last, 'return'):.1f}")
 
 
+def reach(run, trace):
+    metrics = {m["update"]: m for m in csv.DictReader(open(f"{run}/metrics.csv"))}
+    rows = list(csv.DictReader(open(trace)))
+    kl = lambda r: float(metrics[r["update"]]["kl_old_new"])
+    rep = [r for r in rows if float(r["repelling_share"]) > 0]
+    rew = [r for r in rows if float(r["rewarding_share"]) > 0]
+    calm = [r for r in rows if float(r["repelling_share"]) == 0]
+    big = [r for r in rows if kl(r) > 1]
+    first = f"first at update {rew[0]['update']} (env step {rew[0]['env_steps']})" if rew else "never"
+    print(f"{run}: {len(rows)} updates; repelling elements after {len(rep)}, rewarding after {len(rew)} ({first})")
+    print(f"  largest repelling share {max(float(r['repelling_share']) for r in rows):.4f}, rewarding "
+          f"{max(float(r['rewarding_share']) for r in rows):.4f}; largest |delta mu| "
+          f"{max(float(r['max_abs_delta_mean']) for r in rows):.3g}, |delta sigma| "
+          f"{max(float(r['max_abs_delta_sigma']) for r in rows):.3g}")
+    if calm:
+        print(f"  updates with no repelling element: {len(calm)}, median KL {st.median(kl(r) for r in calm):.3g}, "
+              f"largest {max(kl(r) for r in calm):.3g}")
+    if rep:
+        print(f"  updates with repelling elements: median KL {st.median(kl(r) for r in rep):.3g}, "
+              f"largest {max(kl(r) for r in rep):.3g}")
+    within = sum(1 for r in big if float(r["rewarding_share"]) > 0)
+    print(f"  updates with KL > 1: {len(big)}, of which {within} leave rewarding elements")
+
+
 if __name__ == "__main__":
     if len(sys.argv) >= 3 and sys.argv[1] == "terms":
         cause = CAUSES.get(sys.argv[2])
@@ -162,6 +189,8 @@ if __name__ == "__main__":
         sigma(sys.argv[2], int(sys.argv[3]) if len(sys.argv) == 4 else 10)
     elif len(sys.argv) == 4 and sys.argv[1] == "noise":
         noise(int(sys.argv[2]), float(sys.argv[3]))
+    elif len(sys.argv) == 4 and sys.argv[1] == "reach":
+        reach(sys.argv[2], sys.argv[3])
     elif len(sys.argv) == 4 and sys.argv[1] == "cross":
         cross(sys.argv[2], float(sys.argv[3]))
     else:

@@ -808,6 +808,7 @@ mod tests {
             elapsed_s,
             restored_episodes: restored.0,
             restored_env_steps: restored.1,
+            outputs_reach: None,
         }
     }
 

@@ -2,9 +2,14 @@
 //!
 //! ```text
 //! cargo xtask train --task hopper --algo ppo-cim --profile paper --seed 0 --out DIR \
-//!     [--episodes N] [--set key=value ...] [--config file.toml]
+//!     [--episodes N] [--set key=value ...] [--config file.toml] [--reach-trace FILE]
 //! ```
 //! Resumes when DIR holds an unfinished run of the same configuration; refuses a DIR whose configuration differs.
+//!
+//! `--reach-trace FILE` writes, per update of this process, where an output-space CIM penalty stands under its own
+//! kernel (`divergence::batch::outputs_reach`): the share of output differences it repels and rewards, and the
+//! largest |δμ| and |δσ|. It only reads what the update computed, so the run's files are the same with or without
+//! it; a resumed run's trace starts at its first new update. Its `update` column is `metrics.csv`'s, to join the two on.
 
 use std::path::PathBuf;
 use std::time::Duration;
@@ -43,6 +48,10 @@ pub struct Args {
     /// No progress bar or progress lines.
     #[arg(long)]
     pub quiet: bool,
+    /// Write where the output-space CIM penalty stands after each update to this CSV file (CIM variants with
+    /// `cim.space = "outputs"` only).
+    #[arg(long, value_name = "FILE")]
+    pub reach_trace: Option<PathBuf>,
     /// Seconds between progress lines when stderr is not a terminal (a log file, Slurm's output).
     #[arg(long, value_name = "SECONDS", env = "XTASK_PROGRESS_EVERY", default_value = crate::progress::DEFAULT_EVERY_S,
           value_parser = crate::progress::parse_interval)]
@@ -99,11 +108,30 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         1,
         true,
     );
+    let mut trace = match &args.reach_trace {
+        Some(path) => Some(ReachTrace::create(path, &config)?),
+        None => None,
+    };
     let run_progress = monitor.start(0);
-    let outcome = agents::run::train(&config, &out, |p| run_progress.update(p));
+    let mut trace_error = None;
+    let outcome = agents::run::train(&config, &out, |p| {
+        run_progress.update(p);
+        if let (Some(t), None) = (trace.as_mut(), &trace_error) {
+            trace_error = t.write(p).err();
+        }
+    });
     run_progress.finish(outcome.is_ok());
     monitor.finish();
     let summary = outcome.with_context(|| format!("training into {}", out.display()))?;
+    if let Some(e) = trace_error {
+        return Err(e);
+    }
+    if let Some(t) = trace {
+        if summary.already_finished {
+            return t.discard();
+        }
+        t.finish()?;
+    }
     if summary.already_finished {
         println!(
             "{} is already finished (eval.json exists); nothing to do.",
@@ -132,6 +160,82 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         summary.eval.std
     );
     Ok(())
+}
+
+/// The `--reach-trace` CSV: one row per update of this process.
+struct ReachTrace {
+    path: PathBuf,
+    out: std::io::BufWriter<std::fs::File>,
+}
+
+impl ReachTrace {
+    const HEADER: &'static str = "update,env_steps,elements,repelling_share,rewarding_share,max_abs_delta_mean,max_abs_delta_sigma";
+
+    /// Refuses a configuration without an output-space CIM penalty (there would be nothing to trace).
+    fn create(path: &std::path::Path, config: &agents::config::Config) -> anyhow::Result<Self> {
+        let objective =
+            agents::objective::build(config.algo, &config.clip, &config.kl, &config.cim)?;
+        let traced = objective.outputs_kernel().is_some();
+        anyhow::ensure!(
+            traced,
+            "--reach-trace {}: {} with cim.space = \"{}\" has no output-space CIM penalty to trace \
+             (only ppo-cim, ppo-cim-1 and ppo-cim-2 with cim.space = \"outputs\")",
+            path.display(),
+            config.algo,
+            config.cim.space
+        );
+        let file = std::fs::File::create(path)
+            .with_context(|| format!("--reach-trace: creating {}", path.display()))?;
+        let mut out = std::io::BufWriter::new(file);
+        use std::io::Write;
+        writeln!(out, "{}", Self::HEADER)
+            .with_context(|| format!("--reach-trace: writing {}", path.display()))?;
+        Ok(Self {
+            path: path.to_owned(),
+            out,
+        })
+    }
+
+    fn write(&mut self, p: &agents::run::Progress) -> anyhow::Result<()> {
+        use std::io::Write;
+        let Some(r) = p.outputs_reach else {
+            return Ok(());
+        };
+        writeln!(
+            self.out,
+            "{},{},{},{},{},{},{}",
+            // metrics.csv's 0-based `update` of the row this update wrote.
+            p.updates - 1,
+            p.env_steps,
+            r.elements,
+            r.repelling_share(),
+            r.rewarding_share(),
+            r.max_abs_delta_mean,
+            r.max_abs_delta_sigma
+        )
+        .with_context(|| format!("--reach-trace: writing {}", self.path.display()))
+    }
+
+    /// An already finished run trains no update, so its trace would be empty: removes it and says so.
+    fn discard(self) -> anyhow::Result<()> {
+        let Self { path, out } = self;
+        drop(out);
+        std::fs::remove_file(&path)
+            .with_context(|| format!("--reach-trace: removing the empty {}", path.display()))?;
+        anyhow::bail!(
+            "--reach-trace {}: the run is already finished, so no update ran to trace; train into a new --out",
+            path.display()
+        )
+    }
+
+    fn finish(mut self) -> anyhow::Result<()> {
+        use std::io::Write;
+        self.out
+            .flush()
+            .with_context(|| format!("--reach-trace: writing {}", self.path.display()))?;
+        println!("wrote {}", self.path.display());
+        Ok(())
+    }
 }
 
 /// A run.json count as printed: `?` when an older writer did not record it (an already finished run is reported from

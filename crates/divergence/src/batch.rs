@@ -418,6 +418,92 @@ pub fn cim_outputs<K: Kernel + ?Sized>(
     Ok(sum / (2 * count) as f64)
 }
 
+/// Where the element-wise CIM penalty of [`cim_outputs_grad_accumulate`] stands, element by element: how many of
+/// the `2N` output differences (δμ_i and δσ_i) sit where it no longer pulls the new policy back.
+///
+/// For an element at squared difference `d = δ²`, the penalty's force on it is `−2κ'(d)·δ` per unit weight (the
+/// gradient of `κ(0) − κ(d)`). It pulls towards the old output while `κ'(d) < 0`; it **repels** where
+/// `κ'(d) > 0`, and it is a **bonus** where `κ(0) − κ(d) < 0`. Neither happens for a positive-definite kernel
+/// (`κ` decreasing in `d`); both do for the second-order Taylor form of the Gaussian kernel, which repels beyond
+/// `|δ| = √2·σ` and rewards beyond `|δ| = 2σ` (errata §3; [`crate::TaylorGaussian`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OutputsReach {
+    /// `2N`, the number of output elements (a μ and a σ per action dimension and state).
+    pub elements: usize,
+    /// Elements at which the penalty repels: `κ'(δ²) > 0`.
+    pub repelling: usize,
+    /// Elements at which the penalty is a bonus: `κ(0) − κ(δ²) < 0`.
+    pub rewarding: usize,
+    /// The largest `|δμ_i|`.
+    pub max_abs_delta_mean: f64,
+    /// The largest `|δσ_i|` (σ, not log σ: the penalty's variable).
+    pub max_abs_delta_sigma: f64,
+}
+
+impl OutputsReach {
+    /// `repelling / elements` (0 for no elements).
+    pub fn repelling_share(&self) -> f64 {
+        share(self.repelling, self.elements)
+    }
+
+    /// `rewarding / elements` (0 for no elements).
+    pub fn rewarding_share(&self) -> f64 {
+        share(self.rewarding, self.elements)
+    }
+}
+
+fn share(count: usize, total: usize) -> f64 {
+    if total == 0 {
+        0.0
+    } else {
+        count as f64 / total as f64
+    }
+}
+
+/// [`OutputsReach`] of `new` against `old` under `kernel`, with the element-wise differences of [`cim_outputs`].
+/// NaN differences count in neither class and leave the maxima unchanged.
+///
+/// # Errors
+/// [`Error::LengthMismatch`] if `old`'s shape differs from `new`'s (`what = "old.mean"`).
+///
+/// ```
+/// use divergence::batch::{outputs_reach, DiagBatch};
+/// use divergence::TaylorGaussian;
+/// let k = TaylorGaussian::new(1.0, 2)?; // repels beyond |δ| = √2, rewards beyond |δ| = 2
+/// let new = DiagBatch::new(1, &[1.0, 1.5, 2.5], &[0.0; 3])?;
+/// let old = DiagBatch::new(1, &[0.0; 3], &[0.0; 3])?;
+/// let reach = outputs_reach(&k, &new, &old)?;
+/// assert_eq!((reach.elements, reach.repelling, reach.rewarding), (6, 2, 1));
+/// assert_eq!(reach.max_abs_delta_mean, 2.5);
+/// # Ok::<(), divergence::Error>(())
+/// ```
+pub fn outputs_reach<K: Kernel + ?Sized>(
+    kernel: &K,
+    new: &DiagBatch<'_>,
+    old: &DiagBatch<'_>,
+) -> Result<OutputsReach, Error> {
+    check_same_shape("old.mean", new, old)?;
+    let mut reach = OutputsReach {
+        elements: 2 * new.mean.len(),
+        repelling: 0,
+        rewarding: 0,
+        max_abs_delta_mean: 0.0,
+        max_abs_delta_sigma: 0.0,
+    };
+    for i in 0..new.mean.len() {
+        let d_mean = new.mean[i] - old.mean[i];
+        let d_sigma = new.log_std[i].exp() - old.log_std[i].exp();
+        for delta in [d_mean, d_sigma] {
+            let d2 = delta * delta;
+            reach.repelling += usize::from(kernel.derivative(d2) > 0.0);
+            reach.rewarding += usize::from(kernel.cim_squared_at(d2) < 0.0);
+        }
+        reach.max_abs_delta_mean = reach.max_abs_delta_mean.max(d_mean.abs());
+        reach.max_abs_delta_sigma = reach.max_abs_delta_sigma.max(d_sigma.abs());
+    }
+    Ok(reach)
+}
+
 fn check_rows(what: &'static str, len: usize, width: usize) -> Result<(), Error> {
     if width == 0 || len == 0 || !len.is_multiple_of(width) {
         Err(Error::NotRowMultiple { what, len, width })

@@ -4,10 +4,12 @@
 mod common;
 
 use common::*;
-use divergence::batch::{DiagBatch, DiagGradOut, cim_outputs, cim_outputs_grad_accumulate};
+use divergence::batch::{
+    DiagBatch, DiagGradOut, cim_outputs, cim_outputs_grad_accumulate, outputs_reach,
+};
 use divergence::kernel::{Gaussian, Laplacian};
 use divergence::{
-    Error, Kernel, cim_squared, cim_squared_elementwise, cim_squared_grad,
+    Error, Kernel, TaylorGaussian, cim_squared, cim_squared_elementwise, cim_squared_grad,
     cim_squared_grad_accumulate_parts, squared_distance, squared_distance_parts,
 };
 use proptest::prelude::*;
@@ -257,4 +259,69 @@ fn add_narrowed_rounds_the_addend_before_the_sum() {
     assert_eq!(1.0f32.add_narrowed(v), 1.0);
     assert_eq!((1.0f64 + v) as f32, 1.0 + f32::EPSILON);
     assert_eq!(1.0f64.add_narrowed(v), 1.0 + v);
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    /// `outputs_reach` under the order-2 Taylor kernel of width w counts exactly the differences with |δ| > √2·w
+    /// (repelling) and |δ| > 2w (rewarding), errata §3's thresholds, computed here from the differences themselves;
+    /// under the Gaussian kernel, which is positive definite, it counts none. w = 0.5 puts both thresholds inside the
+    /// strategy's range of differences (|δμ| < 4, |δσ| < e).
+    #[test]
+    fn outputs_reach_counts_the_taylor_thresholds(o in outputs()) {
+        let (n, m, s, om, os) = &o;
+        let new = DiagBatch::new(*n, m, s).unwrap();
+        let old = DiagBatch::new(*n, om, os).unwrap();
+        let width = 0.5;
+        let deltas: Vec<f64> = m
+            .iter()
+            .zip(om)
+            .map(|(a, b)| a - b)
+            .chain(s.iter().zip(os).map(|(a, b)| a.exp() - b.exp()))
+            .collect();
+        let beyond = |t: f64| deltas.iter().filter(|d| d.abs() > t).count();
+        let taylor = TaylorGaussian::new(width, 2).unwrap();
+        let reach = outputs_reach(&taylor, &new, &old).unwrap();
+        prop_assert_eq!(reach.elements, 2 * m.len());
+        // A difference within 1e-9 of a threshold could fall either way in floating point; the strategy's
+        // continuous draws make that a probability-zero event.
+        prop_assert_eq!(reach.repelling, beyond(2f64.sqrt() * width));
+        prop_assert_eq!(reach.rewarding, beyond(2.0 * width));
+        let max_mean = deltas[..m.len()].iter().fold(0.0f64, |a, d| a.max(d.abs()));
+        prop_assert_eq!(reach.max_abs_delta_mean, max_mean);
+        let gaussian = Gaussian::new(width).unwrap();
+        let reach = outputs_reach(&gaussian, &new, &old).unwrap();
+        prop_assert_eq!((reach.repelling, reach.rewarding), (0, 0));
+    }
+}
+
+#[test]
+fn outputs_reach_rejects_mismatched_shapes_and_shares_zero_of_nothing() {
+    let k = Gaussian::new(1.0).unwrap();
+    let (m2, s2) = ([0.0; 2], [0.0; 2]);
+    let (m4, s4) = ([0.0; 4], [0.0; 4]);
+    let two = DiagBatch::new(1, &m2, &s2).unwrap();
+    let four = DiagBatch::new(1, &m4, &s4).unwrap();
+    assert_eq!(
+        outputs_reach(&k, &two, &four),
+        Err(Error::LengthMismatch {
+            what: "old.mean",
+            expected: 2,
+            found: 4
+        })
+    );
+    let reach = outputs_reach(&k, &two, &two).unwrap();
+    assert_eq!(
+        (reach.repelling_share(), reach.rewarding_share()),
+        (0.0, 0.0)
+    );
+    let none = divergence::batch::OutputsReach {
+        elements: 0,
+        repelling: 0,
+        rewarding: 0,
+        max_abs_delta_mean: 0.0,
+        max_abs_delta_sigma: 0.0,
+    };
+    assert_eq!(none.repelling_share(), 0.0);
 }

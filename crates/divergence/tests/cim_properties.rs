@@ -86,14 +86,22 @@ proptest! {
         prop_assert!(e(&x, &z) <= e(&x, &y) + e(&y, &z) + 1e-12);
     }
 
-    /// `0 ≤ CIM² ≤ κ(0)`, `= 0` at x = y, for positive-definite kernels.
+    /// `0 ≤ CIM² ≤ κ(0)`, `= 0` at x = y, for positive-definite kernels. The upper bound holds exactly for one
+    /// term; the element-wise form is a floating-point mean of n terms in [0, κ(0)], which can exceed κ(0) by its
+    /// summation's rounding, at most (n − 1)·ε·κ(0) (one seed drew 0.8122076721343564 against κ(0) =
+    /// 0.8122076721343563). Each term is ≥ 0 exactly (κ(d) ≤ κ(0) survives rounding), so 0 stays exact.
     #[test]
     fn cim_squared_is_bounded_by_kappa0(which in 0usize..5, width in 0.2..5.0f64, (x, y) in vec_pair()) {
         let k = kernel(which, width);
         let k0 = k.value_at_zero();
-        for c in [cim_squared(&*k, &x, &y).unwrap(), cim_squared_elementwise(&*k, &x, &y).unwrap()] {
-            prop_assert!((0.0..=k0).contains(&c), "{} not in [0, {}]", c, k0);
-        }
+        let whole = cim_squared(&*k, &x, &y).unwrap();
+        prop_assert!((0.0..=k0).contains(&whole), "{} not in [0, {}]", whole, k0);
+        let elementwise = cim_squared_elementwise(&*k, &x, &y).unwrap();
+        let rounding = (x.len() - 1) as f64 * f64::EPSILON * k0;
+        prop_assert!(
+            (0.0..=k0 + rounding).contains(&elementwise),
+            "{} not in [0, {} + {}]", elementwise, k0, rounding
+        );
         prop_assert_eq!(cim_squared(&*k, &x, &x).unwrap(), 0.0);
         prop_assert_eq!(cim_squared_elementwise(&*k, &y, &y).unwrap(), 0.0);
     }

@@ -143,6 +143,14 @@ impl CimPenalty {
         self.alpha
     }
 
+    /// The kernel, when the penalty is measured on the outputs.
+    pub fn outputs_kernel(&self) -> Option<&dyn Kernel> {
+        match self.space {
+            CimSpace::Outputs => Some(&*self.kernel),
+            CimSpace::Params => None,
+        }
+    }
+
     /// Adds α·∂CIM²/∂(μ, log σ, θ) into `grads` and returns α·CIM².
     pub fn add(&self, batch: &PolicyBatch<'_>, grads: &mut PolicyGrads<'_>) -> Result<f64> {
         let div = |e: divergence::Error| AgentError::Divergence(e.to_string());
@@ -212,6 +220,10 @@ impl Objective for CimObjective {
 
     fn coefficient(&self) -> Coefficient {
         Coefficient::Alpha(self.penalty.alpha())
+    }
+
+    fn outputs_kernel(&self) -> Option<&dyn Kernel> {
+        self.penalty.outputs_kernel()
     }
 }
 

@@ -190,6 +190,12 @@ pub trait Objective: Send + std::fmt::Debug {
     fn set_state(&mut self, _state: &[f64]) -> Result<()> {
         Ok(())
     }
+
+    /// The kernel of a penalty measured element-wise on the policy's outputs, for the `outputs_reach` diagnostic
+    /// (`None`: no such penalty).
+    fn outputs_kernel(&self) -> Option<&dyn divergence::Kernel> {
+        None
+    }
 }
 
 /// Adds the surrogate's gradient and returns (1/B)·Σ s_b, with s_b = r_b·A_b, or, with `clip = Some(ε)`,
@@ -283,6 +289,37 @@ mod tests {
             space: CimSpace::Params,
             form,
         }
+    }
+
+    /// Only a CIM penalty in output space has an outputs kernel (the `outputs_reach` diagnostic's), and it is the
+    /// kernel the penalty uses: PPO-CIM-2's order-2 Taylor form, compared through CIM² past 2σ where it is negative.
+    #[test]
+    fn only_an_output_space_cim_penalty_has_an_outputs_kernel() {
+        let paper = crate::profile::paper("hopper", crate::config::Algo::PpoCim2, 0);
+        let mut cim = paper.cim.clone();
+        for algo in crate::config::Algo::ALL {
+            let objective = super::build(*algo, &paper.clip, &paper.kl, &cim).unwrap();
+            assert!(
+                objective.outputs_kernel().is_none(),
+                "{algo} in parameter space"
+            );
+        }
+        cim.space = CimSpace::Outputs;
+        for algo in crate::config::Algo::ALL {
+            let objective = super::build(*algo, &paper.clip, &paper.kl, &cim).unwrap();
+            assert_eq!(
+                objective.outputs_kernel().is_some(),
+                algo.is_cim(),
+                "{algo} in output space"
+            );
+        }
+        let objective =
+            super::build(crate::config::Algo::PpoCim2, &paper.clip, &paper.kl, &cim).unwrap();
+        let d2 = (2.5 * cim.sigma).powi(2);
+        let taylor = divergence::TaylorGaussian::new(cim.sigma, 2).unwrap();
+        let value = objective.outputs_kernel().unwrap().cim_squared_at(d2);
+        assert_eq!(value, taylor.cim_squared_at(d2));
+        assert!(value < 0.0);
     }
 
     /// Each variant's file picks the kernel its documentation names, under both forms; compared through CIM² at a

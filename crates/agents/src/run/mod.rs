@@ -75,6 +75,9 @@ pub struct Progress {
     pub restored_episodes: u64,
     /// Environment steps restored from the checkpoint when this process started (0 for a fresh run).
     pub restored_env_steps: u64,
+    /// The update's [`crate::trainer::BatchDiagnostics::outputs_reach`] (`None` without an output-space CIM
+    /// penalty), for a caller that traces it; no run file keeps it.
+    pub outputs_reach: Option<divergence::batch::OutputsReach>,
 }
 
 /// What [`train`] returns.

@@ -285,6 +285,7 @@ impl Runner {
                 elapsed_s: self.started.elapsed().as_secs_f64(),
                 restored_episodes,
                 restored_env_steps,
+                outputs_reach: stats.batch.outputs_reach,
             });
         }
         Ok(())

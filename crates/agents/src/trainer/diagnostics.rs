@@ -2,7 +2,7 @@
 //! Theorem-1 bound, the surrogate, the clip fraction, the entropy and CIM² in both spaces. They are only recorded:
 //! nothing here feeds back into training except KL(old‖new), which PPO-KL's β rule and the early stop read.
 
-use divergence::batch::{DiagBatch, kl_diag_batch};
+use divergence::batch::{DiagBatch, OutputsReach, kl_diag_batch, outputs_reach};
 use divergence::{DiagGaussian, theorem1_bound};
 
 use crate::error::{AgentError, Result};
@@ -46,10 +46,15 @@ pub struct BatchDiagnostics {
     pub entropy: f64,
     /// Fraction with |r − 1| > ε.
     pub clip_fraction: f64,
+    /// Where a CIM penalty in output space stands after the update, under its own kernel: how many output
+    /// differences it repels or rewards ([`divergence::batch::outputs_reach`]). `None` for the other objectives.
+    /// Not a `metrics.csv` column: `cargo xtask train --reach-trace FILE` writes it.
+    pub outputs_reach: Option<OutputsReach>,
 }
 
 /// The diagnostics of the new policy's outputs `mean`, `log_std` on the batch (`actions`, T × n) against `old`,
-/// with the surrogate on the batch-normalised advantages and CIM² under `kernel`, whatever the objective.
+/// with the surrogate on the batch-normalised advantages and CIM² under `kernel`, whatever the objective, and the
+/// reach of the output-space penalty under its own kernel `penalty_kernel` where there is one.
 #[allow(clippy::too_many_arguments)]
 pub(super) fn diagnose(
     n: usize,
@@ -60,6 +65,7 @@ pub(super) fn diagnose(
     adv_batch_norm: &[f64],
     clip_epsilon: f64,
     kernel: &dyn KernelDebug,
+    penalty_kernel: Option<&dyn divergence::Kernel>,
     policy: &Policy,
     policy_old: &Policy,
 ) -> Result<BatchDiagnostics> {
@@ -94,6 +100,14 @@ pub(super) fn diagnose(
     let d2 = params_squared_distance(&policy.param_parts(), &policy_old.param_parts())?;
     let cim2_params = kernel.cim_squared_at(d2);
     let cim2_outputs = outputs_cim_squared(kernel, mean, log_std, &old.mean, &old.log_std);
+    let outputs_reach = penalty_kernel
+        .map(|k| {
+            let div = |e: divergence::Error| AgentError::Divergence(e.to_string());
+            let new = DiagBatch::new(n, mean, log_std).map_err(div)?;
+            let old = DiagBatch::new(n, &old.mean, &old.log_std).map_err(div)?;
+            outputs_reach(k, &new, &old).map_err(div)
+        })
+        .transpose()?;
     Ok(BatchDiagnostics {
         surrogate: surrogate / tf,
         kl_old_new,
@@ -103,6 +117,7 @@ pub(super) fn diagnose(
         cim2_outputs,
         entropy: entropy_sum / tf,
         clip_fraction: clipped as f64 / tf,
+        outputs_reach,
     })
 }
 

@@ -186,6 +186,7 @@ impl Agent {
             &targets.adv_batch_norm,
             self.config.clip.epsilon,
             &*self.diag_kernel,
+            self.objective.outputs_kernel(),
             &self.policy,
             &self.policy_old,
         )?;
