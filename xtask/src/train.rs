@@ -11,6 +11,7 @@
 //! largest |δμ| and |δσ|. It only reads what the update computed, so the run's files are the same with or without
 //! it; a resumed run's trace starts at its first new update. Its `update` column is `metrics.csv`'s, to join the two on.
 
+use std::io::Write;
 use std::path::PathBuf;
 use std::time::Duration;
 
@@ -187,7 +188,6 @@ impl ReachTrace {
         let file = std::fs::File::create(path)
             .with_context(|| format!("--reach-trace: creating {}", path.display()))?;
         let mut out = std::io::BufWriter::new(file);
-        use std::io::Write;
         writeln!(out, "{}", Self::HEADER)
             .with_context(|| format!("--reach-trace: writing {}", path.display()))?;
         Ok(Self {
@@ -197,7 +197,6 @@ impl ReachTrace {
     }
 
     fn write(&mut self, p: &agents::run::Progress) -> anyhow::Result<()> {
-        use std::io::Write;
         let Some(r) = p.outputs_reach else {
             return Ok(());
         };
@@ -229,7 +228,6 @@ impl ReachTrace {
     }
 
     fn finish(mut self) -> anyhow::Result<()> {
-        use std::io::Write;
         self.out
             .flush()
             .with_context(|| format!("--reach-trace: writing {}", self.path.display()))?;

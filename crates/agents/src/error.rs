@@ -197,3 +197,10 @@ impl AgentError {
 
 /// Shorthand used throughout the crate.
 pub type Result<T, E = AgentError> = std::result::Result<T, E>;
+
+/// `divergence`'s typed errors become [`AgentError::Divergence`] with their message, so `?` converts them.
+impl From<divergence::Error> for AgentError {
+    fn from(e: divergence::Error) -> Self {
+        AgentError::Divergence(e.to_string())
+    }
+}

@@ -408,14 +408,25 @@ pub fn cim_outputs<K: Kernel + ?Sized>(
     old: &DiagBatch<'_>,
 ) -> Result<f64, Error> {
     check_same_shape("old.mean", new, old)?;
-    let count = new.mean.len();
     let mut sum = 0.0;
-    for i in 0..count {
-        let d_mean = new.mean[i] - old.mean[i];
-        let d_sigma = new.log_std[i].exp() - old.log_std[i].exp();
+    for (d_mean, d_sigma) in output_deltas(new, old) {
         sum += kernel.cim_squared_at(d_mean * d_mean) + kernel.cim_squared_at(d_sigma * d_sigma);
     }
-    Ok(sum / (2 * count) as f64)
+    Ok(sum / (2 * new.mean.len()) as f64)
+}
+
+/// Element by element, `(μ_i − μ_old,i, σ_i − σ_old,i)` with σ = e^{log σ}: the differences the element-wise CIM
+/// penalty measures. The caller has checked that the shapes agree.
+fn output_deltas<'a>(
+    new: &'a DiagBatch<'_>,
+    old: &'a DiagBatch<'_>,
+) -> impl Iterator<Item = (f64, f64)> + 'a {
+    (0..new.mean.len()).map(|i| {
+        (
+            new.mean[i] - old.mean[i],
+            new.log_std[i].exp() - old.log_std[i].exp(),
+        )
+    })
 }
 
 /// Where the element-wise CIM penalty of [`cim_outputs_grad_accumulate`] stands, element by element: how many of
@@ -490,9 +501,7 @@ pub fn outputs_reach<K: Kernel + ?Sized>(
         max_abs_delta_mean: 0.0,
         max_abs_delta_sigma: 0.0,
     };
-    for i in 0..new.mean.len() {
-        let d_mean = new.mean[i] - old.mean[i];
-        let d_sigma = new.log_std[i].exp() - old.log_std[i].exp();
+    for (d_mean, d_sigma) in output_deltas(new, old) {
         for delta in [d_mean, d_sigma] {
             let d2 = delta * delta;
             reach.repelling += usize::from(kernel.derivative(d2) > 0.0);

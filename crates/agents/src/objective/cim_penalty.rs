@@ -153,7 +153,6 @@ impl CimPenalty {
 
     /// Adds α·∂CIM²/∂(μ, log σ, θ) into `grads` and returns α·CIM².
     pub fn add(&self, batch: &PolicyBatch<'_>, grads: &mut PolicyGrads<'_>) -> Result<f64> {
-        let div = |e: divergence::Error| AgentError::Divergence(e.to_string());
         match self.space {
             CimSpace::Params => {
                 let value = divergence::cim_squared_grad_accumulate_parts(
@@ -162,21 +161,18 @@ impl CimPenalty {
                     &batch.params_old,
                     self.alpha,
                     &mut grads.params,
-                )
-                .map_err(div)?;
+                )?;
                 Ok(self.alpha * value)
             }
             CimSpace::Outputs => {
-                let new =
-                    DiagBatch::new(batch.n_actions, batch.mean, batch.log_std).map_err(div)?;
-                let old = DiagBatch::new(batch.n_actions, batch.old_mean, batch.old_log_std)
-                    .map_err(div)?;
+                let new = DiagBatch::new(batch.n_actions, batch.mean, batch.log_std)?;
+                let old = DiagBatch::new(batch.n_actions, batch.old_mean, batch.old_log_std)?;
                 let grad_new = DiagGradOut {
                     mean: &mut *grads.mean,
                     log_std: &mut *grads.log_std,
                 };
                 cim_outputs_grad_accumulate(&*self.kernel, &new, &old, self.alpha, grad_new)
-                    .map_err(div)
+                    .map_err(AgentError::from)
             }
         }
     }
@@ -229,8 +225,7 @@ impl Objective for CimObjective {
 
 /// ‖θ − θ_old‖² over the parts of θ (empty parts contribute nothing): [`divergence::squared_distance_parts`].
 pub fn params_squared_distance(params: &[&[f32]; 2], params_old: &[&[f32]; 2]) -> Result<f64> {
-    divergence::squared_distance_parts(params, params_old)
-        .map_err(|e| AgentError::Divergence(e.to_string()))
+    divergence::squared_distance_parts(params, params_old).map_err(AgentError::from)
 }
 
 /// Element-wise CIM² on (μ, σ) outputs (no α): (1/(B·2n))·Σ f(δ²) — the `cim2_outputs` diagnostic,

@@ -148,9 +148,8 @@ impl Objective for PpoKl {
         self.kl.resize(b, 0.0);
         self.grad_mean.resize(b * n, 0.0);
         self.grad_log_std.resize(b * n, 0.0);
-        let div = |e: divergence::Error| AgentError::Divergence(e.to_string());
-        let old = DiagBatch::new(n, batch.old_mean, batch.old_log_std).map_err(div)?;
-        let new = DiagBatch::new(n, batch.mean, batch.log_std).map_err(div)?;
+        let old = DiagBatch::new(n, batch.old_mean, batch.old_log_std)?;
+        let new = DiagBatch::new(n, batch.mean, batch.log_std)?;
         kl_diag_batch_grad_q(
             &old,
             &new,
@@ -159,8 +158,7 @@ impl Objective for PpoKl {
                 mean: &mut self.grad_mean,
                 log_std: &mut self.grad_log_std,
             },
-        )
-        .map_err(div)?;
+        )?;
         let w = self.beta / b as f64;
         for (g, d) in grads.mean.iter_mut().zip(&self.grad_mean) {
             *g += w * d;

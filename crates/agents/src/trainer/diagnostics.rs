@@ -78,15 +78,12 @@ pub(super) fn diagnose(
     let mut entropy_sum = 0.0;
     for (t, (&old_log_prob, &adv)) in old.log_prob.iter().zip(adv_batch_norm).enumerate() {
         let r = t * n..(t + 1) * n;
-        let div = |e: divergence::Error| AgentError::Divergence(e.to_string());
         let p = DiagGaussian::from_mean_log_std(
             old.mean[r.clone()].to_vec(),
             old.log_std[r.clone()].to_vec(),
-        )
-        .map_err(div)?;
+        )?;
         let q =
-            DiagGaussian::from_mean_log_std(mean[r.clone()].to_vec(), log_std[r.clone()].to_vec())
-                .map_err(div)?;
+            DiagGaussian::from_mean_log_std(mean[r.clone()].to_vec(), log_std[r.clone()].to_vec())?;
         bound_sum += theorem1_bound(&p, &q);
         let lp = log_prob(&actions[r.clone()], &mean[r.clone()], &log_std[r.clone()]);
         let ratio = (lp - old_log_prob).exp();
@@ -102,10 +99,9 @@ pub(super) fn diagnose(
     let cim2_outputs = outputs_cim_squared(kernel, mean, log_std, &old.mean, &old.log_std);
     let outputs_reach = penalty_kernel
         .map(|k| {
-            let div = |e: divergence::Error| AgentError::Divergence(e.to_string());
-            let new = DiagBatch::new(n, mean, log_std).map_err(div)?;
-            let old = DiagBatch::new(n, &old.mean, &old.log_std).map_err(div)?;
-            outputs_reach(k, &new, &old).map_err(div)
+            let new = DiagBatch::new(n, mean, log_std)?;
+            let old = DiagBatch::new(n, &old.mean, &old.log_std)?;
+            outputs_reach(k, &new, &old).map_err(AgentError::from)
         })
         .transpose()?;
     Ok(BatchDiagnostics {
@@ -129,10 +125,9 @@ pub(super) fn mean_kl(
     q_mean: &[f64],
     q_log_std: &[f64],
 ) -> Result<f64> {
-    let div = |e: divergence::Error| AgentError::Divergence(e.to_string());
-    let p = DiagBatch::new(n, p_mean, p_log_std).map_err(div)?;
-    let q = DiagBatch::new(n, q_mean, q_log_std).map_err(div)?;
+    let p = DiagBatch::new(n, p_mean, p_log_std)?;
+    let q = DiagBatch::new(n, q_mean, q_log_std)?;
     let mut kl = vec![0.0; p.batch_size()];
-    kl_diag_batch(&p, &q, &mut kl).map_err(div)?;
+    kl_diag_batch(&p, &q, &mut kl)?;
     Ok(kl.iter().sum::<f64>() / kl.len() as f64)
 }
