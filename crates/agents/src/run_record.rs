@@ -420,24 +420,29 @@ impl RunRecord {
         match (&self.eval, &other.eval) {
             (None, None) => {}
             (Some(a), Some(b)) => {
-                let top = |e: &EvalResult| (e.deterministic, e.returns.clone());
-                if top(a) != top(b) {
+                let mode = |e: &EvalResult| {
+                    if e.deterministic {
+                        "deterministic"
+                    } else {
+                        "stochastic"
+                    }
+                };
+                if a.deterministic != b.deterministic {
+                    return Some(format!("evaluation: {} vs {} mode", mode(a), mode(b)));
+                }
+                if let Some(d) = returns_difference(&a.returns, &b.returns) {
                     return Some(format!(
-                        "evaluation: mean {} vs {} ({} mode)",
+                        "evaluation ({} mode): {d} (means {:?} vs {:?})",
+                        mode(a),
                         a.mean,
-                        b.mean,
-                        if a.deterministic {
-                            "deterministic"
-                        } else {
-                            "stochastic"
-                        }
+                        b.mean
                     ));
                 }
                 if let (Some(x), Some(y)) = (&a.other_mode, &b.other_mode)
-                    && x.returns != y.returns
+                    && let Some(d) = returns_difference(&x.returns, &y.returns)
                 {
                     return Some(format!(
-                        "evaluation (other mode): mean {} vs {}",
+                        "evaluation (other mode): {d} (means {:?} vs {:?})",
                         x.mean, y.mean
                     ));
                 }
@@ -467,6 +472,16 @@ impl RunRecord {
         }
         None
     }
+}
+
+/// Where two evaluations' returns first differ, or `None` when they are equal: named by episode and value, since a
+/// difference in the last digits of one episode can leave the printed means equal.
+fn returns_difference(a: &[f64], b: &[f64]) -> Option<String> {
+    if a.len() != b.len() {
+        return Some(format!("{} vs {} episodes", a.len(), b.len()));
+    }
+    let (episode, (x, y)) = a.iter().zip(b).enumerate().find(|(_, (x, y))| x != y)?;
+    Some(format!("episode {episode} returned {x:?} vs {y:?}"))
 }
 
 /// The first configuration key that differs between two `config.toml` texts, named.

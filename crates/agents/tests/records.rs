@@ -130,14 +130,17 @@ fn a_record_round_trips_and_matches_its_raw_folder() {
     }
     assert!(metrics.columns.contains_key("alpha") && !metrics.columns.contains_key("beta"));
 
-    // A changed result is a named disagreement; so is another configuration.
+    // A changed result is a named disagreement, down to the episode: a change in the last bit of one return leaves
+    // the printed means equal, so the message names the episode and both values.
     let mut changed = stored.clone();
-    changed.eval.as_mut().unwrap().returns[0] += 1.0;
+    let first = &mut changed.eval.as_mut().unwrap().returns[0];
+    let (was, now) = (*first, f64::from_bits(first.to_bits() + 1));
+    *first = now;
+    let what = changed.disagreement(&stored).unwrap();
     assert!(
-        changed
-            .disagreement(&stored)
-            .unwrap()
-            .contains("evaluation")
+        what.contains("evaluation")
+            && what.contains(&format!("episode 0 returned {now:?} vs {was:?}")),
+        "{what}"
     );
     let mut other_config = stored.clone();
     other_config.config_toml = Some(
