@@ -721,6 +721,7 @@ mod tests {
                 }),
             },
             record: None,
+            code_version: None,
         }
     }
 

@@ -345,6 +345,16 @@ fn report_markdown(
             machines
         }
     );
+    // The commit that trained each run, so that a reader can tell which code a report's numbers come from; runs read
+    // from raw folders without a record do not name it.
+    let _ = writeln!(
+        md,
+        "- Code (the commit that trained each run, from its record): {}",
+        distinct(
+            runs.iter()
+                .map(|r| r.code_version.as_deref().unwrap_or("not recorded"))
+        )
+    );
     if walls.is_empty() {
         let _ = writeln!(md, "- Wall time: not recorded");
     } else {

@@ -218,6 +218,11 @@ fn synthetic_runs_give_every_output_and_the_hand_computed_table() {
     assert!(report.contains("`ppo.sigma` | `1.0` (9)"), "{report}");
     assert!(report.contains("paper/hopper/ppo-clip/seed-2"), "{report}");
     assert!(report.contains("MuJoCo version: `2.2.2` (9)"), "{report}");
+    // Raw folders do not name their code; the report says so instead of guessing.
+    assert!(
+        report.contains("from its record): `not recorded` (9)"),
+        "{report}"
+    );
 }
 
 #[test]

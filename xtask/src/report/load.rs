@@ -183,6 +183,9 @@ pub struct Run {
     pub binned: Binned,
     /// `record.json`, when the run was read from one (alone or beside its raw files).
     pub record: Option<PathBuf>,
+    /// The commit that trained the run, as its record names it (`unknown` where the record could not know it);
+    /// `None` for a raw folder without a record, whose files do not name their code.
+    pub code_version: Option<String>,
 }
 
 /// The binned logs of a run (see `agents::run_record`).
@@ -447,6 +450,7 @@ fn run_from_record(dir: &Path, path: &Path, record: RunRecord) -> Result<Run, Lo
     // Through serde, so that a field means the same whether it came from run.json/eval.json or from a record.
     let info = record.info;
     let eval = record.eval;
+    let code_version = Some(record.code_version);
     let config = record
         .config_toml
         .as_deref()
@@ -465,6 +469,7 @@ fn run_from_record(dir: &Path, path: &Path, record: RunRecord) -> Result<Run, Lo
             update_counts: record.update_counts,
         },
         record: Some(path.to_path_buf()),
+        code_version,
     })
 }
 
@@ -500,6 +505,7 @@ pub fn load_run(dir: &Path) -> Result<Run, LoadError> {
         run.key = from_record.key;
         run.eval = from_record.eval;
         run.record = from_record.record;
+        run.code_version = from_record.code_version;
     }
     Ok(run)
 }
@@ -586,6 +592,7 @@ fn load_raw(dir: &Path) -> Result<Run, LoadError> {
         config,
         binned,
         record: None,
+        code_version: None,
     })
 }
 
@@ -716,6 +723,7 @@ pub(crate) fn finished_run(task: &str, algo: &str, seed: u64, mean: f64, std: f6
         config: BTreeMap::new(),
         binned: Default::default(),
         record: None,
+        code_version: None,
     }
 }
 

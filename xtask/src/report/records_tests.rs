@@ -377,6 +377,41 @@ fn committed_results_are_reproduced_from_their_records() {
 }
 
 #[test]
+fn the_report_names_the_code_that_trained_each_run() {
+    let raw = scratch("code-raw");
+    let tree = scratch("code-tree");
+    fixture(&raw);
+    convert(&raw, &tree);
+    let profile_dir = tree.join("paper");
+    let paths: Vec<PathBuf> = run_dirs(&raw)
+        .iter()
+        .map(|dir| {
+            RunRecord::from_run_dir(dir, None)
+                .unwrap()
+                .tree_dir(&tree)
+                .join(RECORD_FILE)
+        })
+        .collect();
+    assert!(paths.len() > 1 && paths.iter().all(|p| p.is_file()));
+    // One run from another commit: the report must count the two apart.
+    let mut other = RunRecord::read(&paths[0]).unwrap();
+    other.code_version = "abc1234".into();
+    other.write(paths[0].parent().unwrap()).unwrap();
+    let out = scratch("code-out");
+    report(&profile_dir, &out);
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let expected = format!(
+        "- Code (the commit that trained each run, from its record): `abc1234` (1), `{}` ({})",
+        agents::run_record::code_version(),
+        paths.len() - 1
+    );
+    assert!(md.contains(&expected), "{expected}\n{md}");
+    for d in [raw, tree, out] {
+        let _ = std::fs::remove_dir_all(d);
+    }
+}
+
+#[test]
 fn the_committed_results_check_works_on_a_fixture() {
     let raw = scratch("fixture-raw");
     let committed = scratch("fixture-docs");
