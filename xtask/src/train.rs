@@ -152,11 +152,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         recorded(summary.info.updates),
         recorded(summary.info.wall_time_s.map(|s| format!("{s:.1}"))),
         summary.eval.episodes,
-        if summary.eval.deterministic {
-            "deterministic"
-        } else {
-            "stochastic"
-        },
+        agents::record::mode_name(summary.eval.deterministic),
         summary.eval.mean,
         summary.eval.std
     );

@@ -11,7 +11,7 @@ use std::path::Path;
 use envs::Step;
 
 use crate::error::Result;
-use crate::record::write_atomic;
+use crate::record::{mode_name, write_atomic};
 
 /// One evaluation episode, broken down. The reward terms are summed over the episode's steps, so
 /// `forward + healthy + other − ctrl_cost − contact_cost` equals `ret` up to rounding (the tasks add them in
@@ -142,11 +142,7 @@ pub fn write_csv(path: &Path, rows: &[EpisodeTerms]) -> Result<()> {
         let obs: Vec<String> = r.final_obs.iter().map(|v| v.to_string()).collect();
         out.push_str(&format!(
             "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n",
-            if r.deterministic {
-                "deterministic"
-            } else {
-                "stochastic"
-            },
+            mode_name(r.deterministic),
             r.episode,
             r.ret,
             r.length,

@@ -354,6 +354,16 @@ pub fn saturation_tolerances(low: &[f64], high: &[f64]) -> Vec<f64> {
         .collect()
 }
 
+/// The name of an evaluation mode as the project's files and messages spell it: `deterministic` (the mean action)
+/// or `stochastic` (sampled actions).
+pub fn mode_name(deterministic: bool) -> &'static str {
+    if deterministic {
+        "deterministic"
+    } else {
+        "stochastic"
+    }
+}
+
 /// Every writer before `deterministic` existed evaluated the mean action.
 fn written_before_modes() -> bool {
     true

@@ -21,7 +21,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::config::toml_first_difference;
 use crate::error::{AgentError, Result};
-use crate::record::{EvalResult, RunInfo, files, read_json, write_atomic};
+use crate::record::{EvalResult, RunInfo, files, mode_name, read_json, write_atomic};
 
 /// The record's file name, in a run folder or a records tree (`<root>/<profile>/<task>/<algo>/seed-<n>/`).
 pub const RECORD_FILE: &str = "record.json";
@@ -420,20 +420,17 @@ impl RunRecord {
         match (&self.eval, &other.eval) {
             (None, None) => {}
             (Some(a), Some(b)) => {
-                let mode = |e: &EvalResult| {
-                    if e.deterministic {
-                        "deterministic"
-                    } else {
-                        "stochastic"
-                    }
-                };
                 if a.deterministic != b.deterministic {
-                    return Some(format!("evaluation: {} vs {} mode", mode(a), mode(b)));
+                    return Some(format!(
+                        "evaluation: {} vs {} mode",
+                        mode_name(a.deterministic),
+                        mode_name(b.deterministic)
+                    ));
                 }
                 if let Some(d) = returns_difference(&a.returns, &b.returns) {
                     return Some(format!(
                         "evaluation ({} mode): {d} (means {:?} vs {:?})",
-                        mode(a),
+                        mode_name(a.deterministic),
                         a.mean,
                         b.mean
                     ));
