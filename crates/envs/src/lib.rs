@@ -19,12 +19,16 @@
 //! Hot loops: `step` writes into a buffer owned by the environment and returns
 //! [`Step`] borrowing it, so stepping allocates nothing.
 //!
+//! Batches: [`pool::EnvPool`] steps N envs of one task on persistent worker
+//! threads into caller-owned buffers, with Gymnasium's same-step autoreset.
+//!
 //! Randomness: every environment owns an [`EnvRng`] (ChaCha8). The reset
 //! distributions are Gymnasium's; the random bits are not NumPy's PCG64.
 
 mod env;
 mod error;
 mod pendulum;
+pub mod pool;
 mod rng;
 mod space;
 mod task;
