@@ -6,7 +6,7 @@
 //! included. Criterion reports each group's throughput in env steps (elements) per second; after the groups, a table
 //! prints steps/s per configuration from its own timing, and a second table compares the pool at one thread with a
 //! plain loop of `Env::step` + reset over the same envs (same actions), on Pendulum (where stepping is so cheap that
-//! the pool's per-batch cost shows) and on Hopper, as microseconds per batch.
+//! the pool's per-batch cost shows) and on Hopper, as microseconds per batch, with the pool on every core beside it.
 //!
 //! `cargo bench -p envs --bench pool` (add `-- --measurement-time 1 --warm-up-time 0.5` for a quick run). Figures are
 //! only meaningful on an otherwise idle machine.
@@ -90,13 +90,14 @@ impl PlainLoop {
 
     fn run(&mut self, batches: u64) -> Duration {
         let obs_dim = self.obs.len() / self.envs.len();
+        let act_dim = self.actions[0].len() / self.envs.len();
         let begin = Instant::now();
         for t in 0..batches as usize {
             let actions = &self.actions[t % ACTION_BATCHES];
             for ((env, action), row) in self
                 .envs
                 .iter_mut()
-                .zip(actions.chunks_exact(actions.len() / self.obs.len() * obs_dim))
+                .zip(actions.chunks_exact(act_dim))
                 .zip(self.obs.chunks_exact_mut(obs_dim))
             {
                 let step = env.step(action).expect("step");
@@ -166,20 +167,25 @@ fn print_tables() {
     }
 
     // Pairs of pool (one thread) and plain loop, alternating, so both see the same load; the median difference
-    // per batch is the pool's overhead.
+    // per batch is the pool's overhead. The last column, the pool on every core, shows on Pendulum (sub-microsecond
+    // steps) what one fork-join of the worker threads costs per batch.
     const PAIRS: usize = 21;
     println!();
     println!(
-        "| task | N | plain loop µs/batch | pool (1 thread) µs/batch | overhead µs/batch (median of {PAIRS} pairs) |"
+        "| task | N | plain loop µs/batch | pool (1 thread) µs/batch | overhead µs/batch (median of {PAIRS} pairs) | pool ({} threads) µs/batch |",
+        all_cores()
     );
-    println!("|---|---|---|---|---|");
+    println!("|---|---|---|---|---|---|");
     for (task, num_envs) in [(Task::Pendulum, 8), (Task::Hopper, 8)] {
         let mut run = Run::new(task, num_envs, 1);
         let mut plain = PlainLoop::new(task, num_envs, run.actions.clone());
+        let mut multi = Run::new(task, num_envs, all_cores());
         let batches = table_batches(task) / 4;
         run.run(batches);
         plain.run(batches);
-        let (mut total_pool, mut total_plain) = (Duration::ZERO, Duration::ZERO);
+        multi.run(batches);
+        let (mut total_pool, mut total_plain, mut total_multi) =
+            (Duration::ZERO, Duration::ZERO, Duration::ZERO);
         let mut diffs = Vec::with_capacity(PAIRS);
         for pair in 0..PAIRS {
             let (p, l) = if pair % 2 == 0 {
@@ -191,15 +197,17 @@ fn print_tables() {
             };
             total_pool += p;
             total_plain += l;
+            total_multi += multi.run(batches);
             diffs.push((p.as_secs_f64() - l.as_secs_f64()) / batches as f64);
         }
         diffs.sort_by(f64::total_cmp);
         let per_batch = |d: Duration| 1e6 * d.as_secs_f64() / (PAIRS as u64 * batches) as f64;
         println!(
-            "| {task} | {num_envs} | {:.2} | {:.2} | {:.3} |",
+            "| {task} | {num_envs} | {:.2} | {:.2} | {:.3} | {:.2} |",
             per_batch(total_plain),
             per_batch(total_pool),
-            1e6 * diffs[PAIRS / 2]
+            1e6 * diffs[PAIRS / 2],
+            per_batch(total_multi)
         );
     }
 }

@@ -21,6 +21,8 @@
 //!
 //! Batches: [`pool::EnvPool`] steps N envs of one task on persistent worker
 //! threads into caller-owned buffers, with Gymnasium's same-step autoreset.
+//! Its workers are a rayon thread pool because rayon's fork-join lets them
+//! write into the caller's borrowed buffers in safe Rust.
 //!
 //! Randomness: every environment owns an [`EnvRng`] (ChaCha8). The reset
 //! distributions are Gymnasium's; the random bits are not NumPy's PCG64.

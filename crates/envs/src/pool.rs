@@ -2,8 +2,9 @@
 //!
 //! [`EnvPool`] holds N environments and steps them as one batch: the caller passes N actions in one contiguous
 //! buffer (row i is env i's action) and [`BatchMut`] views of contiguous buffers it owns, and the pool writes every
-//! env's row of observations, rewards and flags there. Stepping allocates nothing and takes no lock beyond the one
-//! fork-join of the worker pool per batch.
+//! env's row of observations, rewards and flags there. Stepping allocates nothing of its own and takes no lock
+//! beyond the one fork-join of the worker pool per batch (with one thread, none: the loop runs on the caller's
+//! thread). rayon's queue of injected jobs allocates one block every few dozen batches.
 //!
 //! **Seeds.** `reset(Some(seed))` resets env i with seed `seed + i` (wrapping; [`env_seed`]), Gymnasium's convention
 //! for a vector env given one seed, so a pool of N envs seeded `s` starts where N single envs reset with
