@@ -24,7 +24,7 @@ import math
 import statistics as st
 import sys
 
-# Hopper-v4 (docs: /work/shared/docs/gym-v4-spec.md): healthy iff 0.7 < z, -0.2 < angle < 0.2 and every entry of
+# Hopper-v4 (docs/GYMNASIUM-V4.md §3.3): healthy iff 0.7 < z, -0.2 < angle < 0.2 and every entry of
 # qpos[2:6] and of the raw qvel lies in (-100, 100). The observation starts with z = qpos[1] and angle = qpos[2]; its
 # qvel is clipped at +-10, so a termination that breaks neither z nor the angle is the state bound.
 def hopper_cause(obs):

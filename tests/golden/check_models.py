@@ -16,7 +16,7 @@ its IEEE-754 bytes, so even a one-ulp change or a NaN payload counts):
    ncon must agree after every step.
 3. Golden replay: every tests/golden/<task>-seed<S>.json written by generate.py
    (from Gymnasium's own model) is replayed on OUR model with a minimal
-   reimplementation of docs/gym-v4-spec.md's call sequence
+   reimplementation of the call sequence of docs/GYMNASIUM-V4.md §1.2-1.3
    (mj_resetData; write qpos/qvel; mj_forward; then per step ctrl = a,
    mj_step x frame_skip, mj_rnePostConstraint); qpos after the reset and qpos/qvel/ncon
    after every step must equal the recorded ones bit for bit.
@@ -41,7 +41,7 @@ import numpy as np
 HERE = os.path.dirname(os.path.abspath(__file__))
 REPO = os.path.dirname(os.path.dirname(HERE))
 
-# task name -> frame_skip of its Gymnasium v4 env (docs/gym-v4-spec.md, per-task table).
+# task name -> frame_skip of its Gymnasium v4 env (docs/GYMNASIUM-V4.md §2).
 FRAME_SKIP = {
     "swimmer": 4,
     "reacher": 2,

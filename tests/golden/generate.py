@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Write the golden traces tests/golden/<task>-seed<S>.json from Gymnasium's own v4 tasks.
 
-Contract: /work/briefs/golden-format.md (summarised in tests/golden/README.md).
+Contract: the file format of tests/golden/README.md.
 Pinned stack: requirements.txt (gymnasium 0.29.1, mujoco 2.3.1.post1, numpy 1.26.4);
 the script refuses to run on any other versions, because the traces are only golden
 for that stack.

@@ -1,7 +1,7 @@
 //! `cargo xtask ablation`: the measured ablation behind the `paper-filled` profile.
 //!
 //! The paper leaves three points silent under which its inferred protocol (`paper`) is unstable, and the authors'
-//! released code settles each of them (`../shared/docs/protocols.md` §1b): the σ head, what "update batch size 256"
+//! released code settles each of them (docs/PROTOCOLS.md §1.2): the σ head, what "update batch size 256"
 //! means with ≤ 120-step episodes, and advantage normalisation. Reward scaling is a fourth candidate that the
 //! authors' code does *not* use. This task trains `paper` with each point singly and with all of them
 //! (= `paper-filled`), plus reward scaling alone and on top, on Hopper and Walker2d with PPO-Clip and PPO-CIM-2

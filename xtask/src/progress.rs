@@ -1001,15 +1001,15 @@ mod tests {
     fn the_interrupt_message_names_the_command_and_the_folder() {
         let text = interrupt_message(
             signal_hook::consts::SIGTERM,
-            "/work/repo",
+            "/home/user/ppo-cim-rs",
             "cargo xtask reproduce --tasks hopper",
-            Some("sbatch --array=3 /work/repo/reproduce.slurm"),
+            Some("sbatch --array=3 /home/user/ppo-cim-rs/reproduce.slurm"),
         );
         assert_eq!(
             text,
             "interrupted by SIGTERM: finished runs are saved, unfinished ones resume from their last checkpoint.\n\
-             resume with (in /work/repo):\n    cargo xtask reproduce --tasks hopper\n\
-             or: sbatch --array=3 /work/repo/reproduce.slurm"
+             resume with (in /home/user/ppo-cim-rs):\n    cargo xtask reproduce --tasks hopper\n\
+             or: sbatch --array=3 /home/user/ppo-cim-rs/reproduce.slurm"
         );
     }
 }

@@ -2,12 +2,12 @@
 //!
 //! `paper` is the paper as printed (Table 2, Section 4, Algorithm 1), `paper-filled` is `paper` with the points the
 //! paper leaves silent filled from the authors' code (the stable reading), `released` is the authors' public code, and
-//! `modern` is a Stable-Baselines3 / CleanRL baseline; `../shared/docs/protocols.md` describes each. `quick` is
+//! `modern` is a Stable-Baselines3 / CleanRL baseline; docs/PROTOCOLS.md describes each. `quick` is
 //! `paper` shortened to [`QUICK_EPISODES`] training and [`QUICK_EVAL_EPISODES`] test episodes: a first look at every
 //! task in minutes, not a reproduction. Every value below
 //! carries a comment saying where it comes from:
 //! - **T2** — the paper's Table 2; **S4** — the paper's Section 4 text;
-//! - **P§n** — protocols.md section n (for `released`, what the public code does);
+//! - **P§n** — docs/PROTOCOLS.md section n (for `released`, what the public code does);
 //! - **inf** — an inference, recorded as such (the paper does not say);
 //! - **CR** / **SB3** — CleanRL's `ppo_continuous_action.py` / Stable-Baselines3 defaults.
 //!
@@ -161,19 +161,19 @@ pub fn paper(task: &str, algo: Algo, seed: u64) -> Config {
 /// Everything the paper prints stays as in [`paper`] (Table 2, Section 4, Algorithm 1, θ-space CIM with α = 2).
 /// Three points the paper does not state, and under which the inferred `paper` protocol is unstable (σ collapses or
 /// explodes, per-update KL up to 10³: docs/REPRODUCTION.md), are set as the authors' released code sets them
-/// (protocols.md §1b). Each was measured singly and together in the ablation of docs/REPRODUCTION.md
+/// (docs/PROTOCOLS.md §1.2). Each was measured singly and together in the ablation of docs/REPRODUCTION.md
 /// ("The stable reading of the paper"); none is chosen by which algorithm it favours. Reward scaling, the fourth
 /// candidate of that ablation, is not included: the authors' code trains on raw rewards.
 pub fn paper_filled(task: &str, algo: Algo, seed: u64) -> Config {
     let mut config = paper(task, algo, seed);
     config.profile = "paper-filled".to_owned();
-    // Authors' code (P§1b): σ = softplus(tanh(·)) ∈ (0.31, 1.31); the paper only says Σ is a network output.
+    // Authors' code (P§1.2): σ = softplus(tanh(·)) ∈ (0.31, 1.31); the paper only says Σ is a network output.
     config.policy.std = StdParam::SoftplusTanh;
     config.policy.sigma_min = 0.0; // unused by softplus-tanh
-    // Authors' code (P§1b): update at an episode end once ≥ 256 transitions are stored, so that the printed
+    // Authors' code (P§1.2): update at an episode end once ≥ 256 transitions are stored, so that the printed
     // "update batch size 256" binds and each update averages over a set of trajectories D_i = {τ_k} (Algorithm 1).
     config.update.trigger = Trigger::EpisodeEndAtLeast;
-    // Authors' code (P§1b): advantages normalised per batch; Algorithm 1 writes Â_t without defining it.
+    // Authors' code (P§1.2): advantages normalised per batch; Algorithm 1 writes Â_t without defining it.
     config.advantage.normalize = true;
     config
 }
@@ -313,7 +313,7 @@ pub fn modern(task: &str, algo: Algo, seed: u64, facts: TaskFacts) -> Config {
         normalize: NormalizeConfig {
             obs: true,          // CR (NormalizeObservation)
             obs_clip: 10.0,     // CR/SB3
-            reward_scale: true, // CR (NormalizeReward), protocols.md "optional reward scaling"
+            reward_scale: true, // CR (NormalizeReward), PROTOCOLS.md §3.1
             reward_clip: 10.0,  // CR/SB3
         },
         clip: ClipConfig { epsilon: 0.2 }, // CR/SB3

@@ -1,5 +1,5 @@
 //! The protocol profiles' values against their sources: the paper's Table 2 and Section 4 for `paper`
-//! (and `quick`), /work/shared/docs/protocols.md §2 for `released`, §3 (CleanRL / Stable-Baselines3
+//! (and `quick`), docs/PROTOCOLS.md §2 for `released`, §3 (CleanRL / Stable-Baselines3
 //! defaults) for `modern`. Each value here is transcribed from the source, not from profile.rs, so a
 //! changed default that nobody meant fails.
 
@@ -36,7 +36,7 @@ fn paper_profile_has_table_2_and_section_4() {
         assert_eq!(c.update.batch_size, 256, "update batch size");
         assert_eq!(c.update.critic_epochs, 10, "critic update steps");
         assert_eq!(c.update.actor_epochs, 10, "actor update steps");
-        // Section 2.2's β rule as printed (protocols.md §1); CIM² on θ (Eq. CIMe).
+        // Section 2.2's β rule as printed (docs/PROTOCOLS.md §1.1); CIM² on θ (Eq. CIMe).
         assert_eq!(c.kl.rule, BetaRule::Paper);
         assert_eq!(c.cim.space, CimSpace::Params);
         // Section 4: two tanh layers of 128 for both networks, 120-step episodes, 10,000 training
@@ -74,7 +74,7 @@ fn quick_is_paper_shortened_and_nothing_else() {
 fn released_profile_has_the_public_codes_values() {
     for algo in ALGOS {
         let c = profile::released("swimmer", algo, 0);
-        // protocols.md §2.
+        // docs/PROTOCOLS.md §2.
         assert_eq!(c.cim.space, CimSpace::Outputs, "CIM on the outputs");
         assert_eq!((c.cim.alpha, c.cim.sigma), (5.0, 1.0), "α = 5, σ = 1");
         assert_eq!(c.policy.hidden, [128, 64], "actor 128 → 64");
@@ -121,7 +121,7 @@ fn modern_profile_has_cleanrl_and_sb3_defaults() {
     };
     for algo in ALGOS {
         let c = profile::modern("walker2d", algo, 0, facts);
-        // protocols.md §3 and CleanRL's ppo_continuous_action.py.
+        // docs/PROTOCOLS.md §3 and CleanRL's ppo_continuous_action.py.
         assert_eq!(c.update.trigger, Trigger::Rollout);
         assert_eq!(c.update.batch_size, 2048, "rollouts of 2048 steps");
         assert_eq!(c.update.minibatch_size, 64, "minibatches of 64");

@@ -110,7 +110,7 @@ impl Kernel for ReleasedTerm {
 mod tests {
     use super::*;
 
-    // Values by hand from the released code's formulas (protocols.md §2) at σ = 1, δ = 1: x = 0.5, κ₀ = 1/√(2π).
+    // Values by hand from the released code's formulas (docs/PROTOCOLS.md §2.1) at σ = 1, δ = 1: x = 0.5, κ₀ = 1/√(2π).
     // Tolerance 1e-15: one or two roundings of numbers below 1.
     #[test]
     fn terms_at_one() {

@@ -1,6 +1,6 @@
 //! Errata §3 (kernel normalisation, Eq. cim2, the Taylor series, CIM-1/CIM-2)
 //! and §5 (CIM(π) ≤ CIM(θ) when ‖Δπ‖ ≤ L‖Δθ‖, L ≤ 1). Pinned numbers from
-//! /work/shared/docs/errata.md; tolerances follow the printed decimals.
+//! docs/ERRATA.md §3 and §5; tolerances follow the printed decimals.
 
 mod common;
 

@@ -1,5 +1,5 @@
 //! Errata §1: Lemma 1 and the appendix KL. Pinned numbers come from
-//! /work/shared/docs/errata.md (quadrature / Monte Carlo there) and are
+//! docs/ERRATA.md §1 (quadrature / Monte Carlo there) and are
 //! re-derived in closed form in each test's comment.
 
 mod common;

@@ -1,5 +1,5 @@
 //! Errata §2: Theorem 1's bound `ΔD ≥ B = Σ_k(|ln h_k| + (1 − h_k²)/(2h_k))`,
-//! `h_k = Σi,kk/Σj,kk`. Pinned numbers from /work/shared/docs/errata.md,
+//! `h_k = Σi,kk/Σj,kk`. Pinned numbers from docs/ERRATA.md §2,
 //! re-derived in closed form in the comments; tolerance 1e-6 (six printed
 //! decimals) unless stated.
 

@@ -1,5 +1,5 @@
 //! Errata §4 (Theorem 2: CIM² ≥ KL under condition 2) and §6 (Table 1).
-//! Pinned numbers from /work/shared/docs/errata.md, re-derived in comments.
+//! Pinned numbers from docs/ERRATA.md §4 and §6, re-derived in comments.
 
 mod common;
 

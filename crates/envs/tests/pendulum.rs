@@ -156,7 +156,7 @@ fn task_names_round_trip_and_unknown_names_list_the_valid_ones() {
 
 #[test]
 fn task_facts_match_the_gymnasium_table() {
-    // From docs/gym-v4-spec.md's per-task table.
+    // From docs/GYMNASIUM-V4.md §2 (the tasks at a glance).
     let table = [
         (Task::Swimmer, 8, 2, 1000, 4),
         (Task::Reacher, 11, 2, 50, 2),

@@ -3,7 +3,7 @@
 //! The golden traces end Hopper and Walker2d only by their angle and never bring Ant below z = 0.2,
 //! Humanoid above z = 2 or Hopper's state outside ±100, so deleting any of those conditions would pass
 //! them. Here each case sets a state with `set_state`, steps once with a zero action, and compares
-//! `terminated` with Gymnasium 0.29.1's formula (/work/shared/docs/gym-v4-spec.md, "healthy",
+//! `terminated` with Gymnasium 0.29.1's formula (docs/GYMNASIUM-V4.md §3, "Healthy",
 //! tested after the step) evaluated on the state after the step. Each case also names the one
 //! condition it means to decide, and asserts that this condition — and only it — fails (or that none
 //! does, for the healthy cases), so a case cannot pass by tripping a different branch.

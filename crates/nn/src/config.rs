@@ -52,7 +52,7 @@ impl Head {
 /// `input_size → hidden_sizes[0] → … → hidden_sizes[L−1] → (heads…)`, every hidden layer followed by
 /// `hidden_activation`, each head by its own activation. With no hidden layers the network is affine.
 ///
-/// The networks the protocols need (see /work/shared/docs/protocols.md):
+/// The networks the protocols need (see docs/PROTOCOLS.md §1.1, §2.1 and §3.1):
 ///
 /// ```
 /// use nn::{Activation, Head, MlpConfig};

@@ -8,7 +8,7 @@ use divergence::{
 };
 
 fn main() -> Result<(), divergence::Error> {
-    // KL(N(0,1) || N(1,4)) = ln 2 + (1 + 1)/8 - 1/2 = 0.443147... (errata.md, by quadrature).
+    // KL(N(0,1) || N(1,4)) = ln 2 + (1 + 1)/8 - 1/2 = 0.443147... (docs/ERRATA.md §1, by quadrature).
     let p = DiagGaussian::new(vec![0.0], vec![1.0])?;
     let q = DiagGaussian::new(vec![1.0], vec![2.0])?;
     let kl_pq = kl(&p, &q);

@@ -11,7 +11,7 @@ use super::table::Cells;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// The body rows of Table 3 as printed in /work/shared/paper/ppo-cim.tex (lines 588–592), verbatim.
+/// The body rows of Table 3 as printed in the paper's LaTeX source (lines 588–592 of its .tex file), verbatim.
 const TABLE3_LATEX: &str = r"
 PPO-KL                        & \multicolumn{1}{c}{$27.034\pm2.61$}           & \multicolumn{1}{c}{$ -60.207\pm 14.090$}           &           $206.228\pm40.614$& \multicolumn{1}{c}{$107.219\pm49.738$}                     & \multicolumn{1}{c}{$-148.112\pm125.83$} &                $ 122.136\pm43.206$\\
 PPO-Clip                      & \multicolumn{1}{c}{$29.025\pm 1.32$}           & \multicolumn{1}{c}{$ -24.666\pm10.393$}           &           $251.151\pm 41.175$& \multicolumn{1}{c}{$146.158\pm 42.481$}                     & \multicolumn{1}{c}{$ -58.461\pm 63.174$} &                $ {\bf 286.530\pm 81.952}$\\

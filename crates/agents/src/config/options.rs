@@ -53,7 +53,7 @@ named_enum!(
 named_enum!(
     /// When a batch is complete and an update happens.
     Trigger, "update.trigger", {
-        /// Update when `batch_size` transitions are stored or the episode ends (the paper, as protocols.md §1
+        /// Update when `batch_size` transitions are stored or the episode ends (the paper, as docs/PROTOCOLS.md §1.2
         /// infers; with ≤ 120-step episodes this is once per episode).
         EpisodeEndOrFull => "episode-end-or-full",
         /// Update at the end of an episode once at least `batch_size` transitions are stored (the released code).
