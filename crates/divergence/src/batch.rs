@@ -106,7 +106,8 @@ impl<'a> DiagBatch<'a> {
 
 /// Output buffers for the gradient with respect to one argument's mean and
 /// log-std, each `B × n` row-major: overwritten by the KL functions, added into
-/// by [`cim_outputs_grad_accumulate`].
+/// by [`cim_outputs_grad_accumulate`]. On one row (`B = 1`) they also take the
+/// gradient of a log-density ([`crate::diag_row::log_prob_grad`]).
 ///
 /// ```
 /// use divergence::batch::DiagGradOut;
@@ -116,14 +117,15 @@ impl<'a> DiagBatch<'a> {
 /// ```
 #[derive(Debug)]
 pub struct DiagGradOut<'a> {
-    /// `∂KL_b/∂μ_{b,k}`.
+    /// `∂f_b/∂μ_{b,k}` of the per-state quantity `f_b` (`KL_b`, a penalty, `ln π`).
     pub mean: &'a mut [f64],
-    /// `∂KL_b/∂ln σ_{b,k}`.
+    /// `∂f_b/∂ln σ_{b,k}`.
     pub log_std: &'a mut [f64],
 }
 
 impl DiagGradOut<'_> {
-    fn check(&self, len: usize) -> Result<(), Error> {
+    /// `Ok` if both buffers have length `len`, else [`Error::LengthMismatch`] naming `grad.mean` or `grad.log_std`.
+    pub(crate) fn check(&self, len: usize) -> Result<(), Error> {
         check_len("grad.mean", len, self.mean.len())?;
         check_len("grad.log_std", len, self.log_std.len())
     }

@@ -10,9 +10,7 @@ use rand_distr::{Distribution, StandardNormal};
 
 use crate::Error;
 use crate::error::check_len;
-
-/// `ln(2π)`.
-pub(crate) const LN_2PI: f64 = 1.837_877_066_409_345_5;
+pub(crate) use crate::special::LN_2PI;
 
 /// Relative tolerance of the symmetry check in [`Gaussian::new`].
 const SYMMETRY_RTOL: f64 = 1e-10;
@@ -187,7 +185,8 @@ impl DiagGaussian {
 
     /// Log density `ln p(x) = −½ Σ_k [ln 2π + 2 ln σ_k + (x_k − μ_k)²/σ_k²]`.
     ///
-    /// Domain: `x.len() == self.dim()`; any real entries.
+    /// Domain: `x.len() == self.dim()`; any real entries. [`crate::diag_row::log_prob`] is the same density on
+    /// slices, summed in the agents' order (it may differ in the last bits).
     ///
     /// # Errors
     /// [`Error::LengthMismatch`] (`what = "x"`).
@@ -212,7 +211,8 @@ impl DiagGaussian {
         Ok(-0.5 * acc)
     }
 
-    /// Differential entropy `H = ½ Σ_k (1 + ln 2π) + Σ_k ln σ_k` (nats).
+    /// Differential entropy `H = ½ Σ_k (1 + ln 2π) + Σ_k ln σ_k` (nats). [`crate::diag_row::entropy`] is the same
+    /// on a slice of `ln σ`, summed in the agents' order (it may differ in the last bits).
     ///
     /// ```
     /// use divergence::DiagGaussian;
@@ -243,11 +243,23 @@ impl DiagGaussian {
     /// ```
     pub fn sample_into<R: Rng + ?Sized>(&self, rng: &mut R, out: &mut [f64]) -> Result<(), Error> {
         check_len("out", self.dim(), out.len())?;
-        for (k, o) in out.iter_mut().enumerate() {
-            let z: f64 = StandardNormal.sample(rng);
-            *o = self.mean[k] + self.std[k] * z;
-        }
+        draw_into(rng, &self.mean, self.std.iter().copied(), out);
         Ok(())
+    }
+}
+
+/// `out[k] = mean[k] + std_k·z_k` with `z_k ~ N(0, 1)` drawn from `rng` for `k = 0, 1, …` in order: the one
+/// sampling loop of [`DiagGaussian`] and [`crate::diag_row::sample_into`]. The caller has checked that `mean` and
+/// `out` have the same length and that `std` yields at least as many values.
+pub(crate) fn draw_into<R: Rng + ?Sized>(
+    rng: &mut R,
+    mean: &[f64],
+    std: impl Iterator<Item = f64>,
+    out: &mut [f64],
+) {
+    for ((o, &m), s) in out.iter_mut().zip(mean).zip(std) {
+        let z: f64 = StandardNormal.sample(rng);
+        *o = m + s * z;
     }
 }
 
@@ -265,12 +277,9 @@ impl DiagGaussian {
 /// ```
 impl Distribution<Vec<f64>> for DiagGaussian {
     fn sample<R: Rng + ?Sized>(&self, rng: &mut R) -> Vec<f64> {
-        (0..self.dim())
-            .map(|k| {
-                let z: f64 = StandardNormal.sample(rng);
-                self.mean[k] + self.std[k] * z
-            })
-            .collect()
+        let mut out = vec![0.0; self.dim()];
+        draw_into(rng, &self.mean, self.std.iter().copied(), &mut out);
+        out
     }
 }
 

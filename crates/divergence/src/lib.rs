@@ -7,6 +7,10 @@
 //! - **Distributions**: [`DiagGaussian`] (O(n) everything) and full-covariance
 //!   [`Gaussian`] (Cholesky once at construction). Checked constructors,
 //!   `log_prob`, `entropy`, sampling via [`rand_distr::Distribution`].
+//! - **The policy on one batch row**: [`diag_row`], the diagonal Gaussian's
+//!   log-density, entropy, log-density gradient in (μ, log σ) and sampling on
+//!   slices, without a checked distribution per state (the agents' ratio,
+//!   surrogate gradient, entropy and action draws).
 //! - **KL**: [`kl`]`(&p, &q)` for both types through the [`KlDivergence`]
 //!   trait; [`kl_diag_grad`] for analytic gradients with respect to either
 //!   argument's mean and log-std; the [`batch`] module for PPO-KL's
@@ -48,6 +52,7 @@
 
 pub mod batch;
 mod cim;
+pub mod diag_row;
 mod error;
 mod fastexp;
 mod gaussian;

@@ -24,6 +24,13 @@ pub(crate) fn exp_m1_minus_x(x: f64) -> f64 {
 /// 1/√(2π), the standard Gaussian kernel's κ(0) at σ = 1 (the one copy in the crate).
 pub(crate) const INV_SQRT_2PI: f64 = 0.398_942_280_401_432_7;
 
+/// ln(2π) (the one copy in the crate; ln 2π = 1.837 877 066 409 345 483 56…).
+pub(crate) const LN_2PI: f64 = 1.837_877_066_409_345_5;
+
+/// ½·ln(2π), the per-dimension constant of a Gaussian log-density. Halving is exact in binary floating point, so
+/// this is also the f64 nearest ½ ln 2π = 0.918 938 533 204 672 741 78….
+pub(crate) const HALF_LN_2PI: f64 = 0.5 * LN_2PI;
+
 /// 1/m! for m = 2..=13, shared by the `e^x − 1 − x` series below and the polynomial of `fastexp`.
 pub(crate) const INV_FACT: [f64; 12] = [
     1.0 / 2.0,
@@ -86,6 +93,21 @@ mod tests {
         let v = SERIES_CUTOFF * 0.999_999;
         let direct = v.sinh() - v;
         assert!((sinh_minus_x(v) - direct).abs() <= 1e-13 * direct);
+    }
+
+    /// The constants are the f64 nearest their true values: ln 2π and ½ ln 2π to 20 digits (mpmath at 40-digit
+    /// precision), which the compiler rounds to nearest. (`(2.0 * PI).ln()` is one ulp below: 2π is itself rounded.)
+    #[test]
+    #[allow(
+        clippy::excessive_precision,
+        reason = "the 20-digit values, which the compiler rounds to the nearest f64"
+    )]
+    fn constants_are_the_nearest_doubles() {
+        assert_eq!(LN_2PI.to_bits(), 1.837_877_066_409_345_483_6_f64.to_bits());
+        assert_eq!(
+            HALF_LN_2PI.to_bits(),
+            0.918_938_533_204_672_741_8_f64.to_bits()
+        );
     }
 
     #[test]
