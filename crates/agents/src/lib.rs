@@ -33,7 +33,6 @@ pub mod config;
 pub mod episode_terms;
 mod error;
 pub mod fault;
-mod gaussian;
 pub mod lock;
 mod named_enum;
 pub mod normalizer;

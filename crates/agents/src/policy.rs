@@ -25,7 +25,6 @@ use nn::{Activation, ForwardCache, Head, Init, Mlp, MlpConfig, Optimizer, Single
 
 use crate::config::{CriticConfig, Init as InitName, PolicyConfig, StdParam};
 use crate::error::{AgentError, Result};
-pub use crate::gaussian::{HALF_LN_2PI, entropy, log_prob};
 
 pub(crate) fn nn_err(e: nn::NnError) -> AgentError {
     AgentError::Nn(e.to_string())

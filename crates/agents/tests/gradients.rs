@@ -19,8 +19,9 @@
 
 use agents::config::{Algo, CimForm, CimSpace, Config, Init, StdParam};
 use agents::objective::{self, PolicyBatch, PolicyGrads};
-use agents::policy::{Policy, log_prob};
+use agents::policy::Policy;
 use agents::profile;
+use divergence::diag_row::log_prob;
 use nn::ForwardCache;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -84,7 +85,7 @@ fn setup(algo: Algo, std: StdParam, space: CimSpace, form: CimForm, seed: u64) -
     let old_log_prob = (0..B)
         .map(|b| {
             let r = b * N..(b + 1) * N;
-            log_prob(&actions[r.clone()], &old_mean[r.clone()], &old_log_std[r])
+            log_prob(&actions[r.clone()], &old_mean[r.clone()], &old_log_std[r]).unwrap()
         })
         .collect();
     Setup {
@@ -172,7 +173,7 @@ fn check(algo: Algo, std: StdParam, space: CimSpace, form: CimForm) {
             .unwrap();
         for b in 0..B {
             let r = b * N..(b + 1) * N;
-            let ratio = (log_prob(&s.actions[r.clone()], &mean[r.clone()], &log_std[r])
+            let ratio = (log_prob(&s.actions[r.clone()], &mean[r.clone()], &log_std[r]).unwrap()
                 - s.old_log_prob[b])
                 .exp();
             let eps = s.config.clip.epsilon;

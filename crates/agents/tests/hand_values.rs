@@ -11,10 +11,11 @@ use agents::normalizer::RewardScaler;
 use agents::objective::clip::PpoClip;
 use agents::objective::kl::adapt_beta;
 use agents::objective::{ClipConfig, Coefficient, Objective, PolicyBatch, PolicyGrads};
-use agents::policy::{Critic, log_prob};
+use agents::policy::Critic;
 use agents::profile;
 use agents::trainer::{Agent, Rollout, value_loss};
 use divergence::batch::{DiagBatch, kl_diag_batch};
+use divergence::diag_row::log_prob;
 use nn::ForwardCache;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -33,7 +34,7 @@ const DLOGP_DLOGSTD: f64 = -0.75;
 /// the few f64 neighbours of ln π − ln r gives it (exp is monotone and its output spacing at r ≈ 1 is
 /// wider than its input spacing, so one does); otherwise the nearest value.
 fn old_log_prob_for(ratio: f64) -> f64 {
-    let lp = log_prob(&[ACTION], &[0.0], &[0.0]);
+    let lp = log_prob(&[ACTION], &[0.0], &[0.0]).unwrap();
     let start = lp - ratio.ln();
     (0..200i64)
         .flat_map(|k| [k, -k])
@@ -47,7 +48,7 @@ fn old_log_prob_for(ratio: f64) -> f64 {
 fn clip_row(old_log_prob: f64, adv: f64) -> (f64, f64, f64, f64) {
     let mut objective = PpoClip::new(&ClipConfig { epsilon: EPS }).unwrap();
     let old_log_prob = [old_log_prob];
-    let ratio = (log_prob(&[ACTION], &[0.0], &[0.0]) - old_log_prob[0]).exp();
+    let ratio = (log_prob(&[ACTION], &[0.0], &[0.0]).unwrap() - old_log_prob[0]).exp();
     let batch = PolicyBatch {
         n_actions: 1,
         actions: &[ACTION],

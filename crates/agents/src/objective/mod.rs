@@ -36,7 +36,8 @@ pub use kl::{BetaRule, KlConfig};
 
 use crate::algo::Algo;
 use crate::error::{AgentError, Result};
-use crate::gaussian::log_prob;
+use divergence::batch::DiagGradOut;
+use divergence::diag_row;
 
 /// What an objective reads: a (mini)batch of B states with n action dimensions, all row-major.
 #[derive(Clone, Copy, Debug)]
@@ -201,8 +202,9 @@ pub trait Objective: Send + std::fmt::Debug {
 /// Adds the surrogate's gradient and returns (1/B)·Σ s_b, with s_b = r_b·A_b, or, with `clip = Some(ε)`,
 /// s_b = min(r_b·A_b, clip(r_b, 1 − ε, 1 + ε)·A_b).
 ///
-/// ∂s_b/∂θ = r_b·A_b·∂ln π_θ(a_b|s_b)/∂θ where the unclipped term is the minimum, 0 elsewhere;
-/// ∂ln π/∂μ_k = (a_k − μ_k)/σ_k², ∂ln π/∂ln σ_k = z_k² − 1 with z_k = (a_k − μ_k)/σ_k.
+/// ∂s_b/∂θ = r_b·A_b·∂ln π_θ(a_b|s_b)/∂θ where the unclipped term is the minimum, 0 elsewhere; ln π and its
+/// gradient in (μ, log σ) are [`divergence::diag_row`]'s ([`diag_row::log_prob`],
+/// [`diag_row::log_prob_grad_accumulate`] with weight −r_b·A_b/B).
 ///
 /// Checks `batch` ([`PolicyBatch::check`]) and `grads` ([`PolicyGrads::check`]) first: every objective calls it
 /// before its penalty, so that the penalty, too, reads only checked buffers.
@@ -224,7 +226,7 @@ pub fn add_surrogate(
             &batch.mean[row.clone()],
             &batch.log_std[row.clone()],
         );
-        let ratio = (log_prob(a, m, ls) - batch.old_log_prob[b]).exp();
+        let ratio = (diag_row::log_prob(a, m, ls)? - batch.old_log_prob[b]).exp();
         let adv = batch.advantages[b];
         let unclipped = ratio * adv;
         let (value, active) = match clip {
@@ -241,12 +243,11 @@ pub fn add_surrogate(
         total += value;
         if active {
             let w = -unclipped * inv_b; // d(−s_b/B)/d ln π
-            for k in 0..n {
-                let inv_sigma = (-ls[k]).exp();
-                let z = (a[k] - m[k]) * inv_sigma;
-                grads.mean[b * n + k] += w * z * inv_sigma;
-                grads.log_std[b * n + k] += w * (z * z - 1.0);
-            }
+            let out = DiagGradOut {
+                mean: &mut grads.mean[row.clone()],
+                log_std: &mut grads.log_std[row],
+            };
+            diag_row::log_prob_grad_accumulate(a, m, ls, w, out)?;
         }
     }
     Ok(total * inv_b)

@@ -140,7 +140,7 @@ fn evaluate_in(
             if deterministic {
                 action.copy_from_slice(&mean);
             } else {
-                sample_action(&mut rng, &mean, &log_std, &mut action);
+                sample_action(&mut rng, &mean, &log_std, &mut action)?;
             }
             let mut saturated_now = 0;
             for (((a, l), h), t) in action.iter().zip(&low).zip(&high).zip(&tolerance) {

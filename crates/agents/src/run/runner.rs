@@ -405,7 +405,7 @@ impl Runner {
                 .agent
                 .policy()
                 .act(&obs_f32, &mut scratch, &mut mean, &mut log_std)?;
-            sample_action(&mut self.state.train_rng, &mean, &log_std, &mut action);
+            sample_action(&mut self.state.train_rng, &mean, &log_std, &mut action)?;
             env_action.copy_from_slice(&action);
             if self.config.policy.clip_actions {
                 clip_to_box(&mut env_action, &self.low, &self.high);

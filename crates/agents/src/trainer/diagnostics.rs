@@ -3,12 +3,12 @@
 //! nothing here feeds back into training except KL(old‖new), which PPO-KL's β rule and the early stop read.
 
 use divergence::batch::{DiagBatch, OutputsReach, kl_diag_batch, outputs_reach};
-use divergence::{DiagGaussian, theorem1_bound};
+use divergence::{DiagGaussian, diag_row, theorem1_bound};
 
 use crate::error::{AgentError, Result};
 use crate::objective::Coefficient;
 use crate::objective::cim_penalty::{KernelDebug, outputs_cim_squared, params_squared_distance};
-use crate::policy::{Policy, entropy, log_prob};
+use crate::policy::Policy;
 
 use super::OldPolicy;
 
@@ -85,13 +85,13 @@ pub(super) fn diagnose(
         let q =
             DiagGaussian::from_mean_log_std(mean[r.clone()].to_vec(), log_std[r.clone()].to_vec())?;
         bound_sum += theorem1_bound(&p, &q);
-        let lp = log_prob(&actions[r.clone()], &mean[r.clone()], &log_std[r.clone()]);
+        let lp = diag_row::log_prob(&actions[r.clone()], &mean[r.clone()], &log_std[r.clone()])?;
         let ratio = (lp - old_log_prob).exp();
         surrogate += ratio * adv;
         if (ratio - 1.0).abs() > clip_epsilon {
             clipped += 1;
         }
-        entropy_sum += entropy(&log_std[r]);
+        entropy_sum += diag_row::entropy(&log_std[r]);
     }
     let tf = t_len as f64;
     let d2 = params_squared_distance(&policy.param_parts(), &policy_old.param_parts())?;

@@ -18,6 +18,7 @@
 //!    `value_coef`); optional KL early stop after each pass;
 //! 5. the diagnostics of one `metrics.csv` row on the full batch; then the objective adapts (PPO-KL's β).
 
+use divergence::diag_row;
 use nn::{Adam, AdamConfig, ForwardCache};
 use rand::Rng;
 use rand::seq::SliceRandom;
@@ -29,7 +30,7 @@ use crate::error::{AgentError, Result};
 use crate::objective::cim::kernel_from_name;
 use crate::objective::cim_penalty::KernelDebug;
 use crate::objective::{self, Objective};
-use crate::policy::{Critic, Policy, log_prob, nn_err};
+use crate::policy::{Critic, Policy, nn_err};
 
 mod diagnostics;
 mod rollout;
@@ -205,12 +206,12 @@ impl Agent {
     fn old_policy(&mut self, rollout: &Rollout) -> Result<OldPolicy> {
         let n = self.policy.n_actions();
         let (mean, log_std) = self.full_batch_outputs(rollout)?;
-        let log_prob: Vec<f64> = (0..rollout.len())
+        let log_prob = (0..rollout.len())
             .map(|t| {
                 let r = t * n..(t + 1) * n;
-                log_prob(&rollout.actions[r.clone()], &mean[r.clone()], &log_std[r])
+                diag_row::log_prob(&rollout.actions[r.clone()], &mean[r.clone()], &log_std[r])
             })
-            .collect();
+            .collect::<std::result::Result<Vec<f64>, _>>()?;
         Ok(OldPolicy {
             mean,
             log_std,
@@ -421,10 +422,16 @@ impl EpochTotals {
     }
 }
 
-/// Draws ε ~ N(0, 1) for each action dimension and writes a = μ + σ·ε.
-pub fn sample_action(rng: &mut impl Rng, mean: &[f64], log_std: &[f64], out: &mut [f64]) {
-    for ((o, &m), &ls) in out.iter_mut().zip(mean).zip(log_std) {
-        let eps: f64 = rng.sample(rand_distr::StandardNormal);
-        *o = m + ls.exp() * eps;
-    }
+/// Draws ε ~ N(0, 1) for each action dimension and writes a = μ + σ·ε ([`divergence::diag_row::sample_into`]:
+/// one standard-normal draw per dimension, in order).
+///
+/// # Errors
+/// [`AgentError::Divergence`] if `log_std` or `out` is not as long as `mean` (then nothing is drawn).
+pub fn sample_action(
+    rng: &mut impl Rng,
+    mean: &[f64],
+    log_std: &[f64],
+    out: &mut [f64],
+) -> Result<()> {
+    diag_row::sample_into(rng, mean, log_std, out).map_err(AgentError::from)
 }
