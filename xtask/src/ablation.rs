@@ -715,7 +715,7 @@ mod tests {
                         ("entropy", vec![Some(entropy); episodes]),
                     ],
                 )),
-                update_counts: Some(agents::run_record::UpdateCounts {
+                update_counts: Some(runs::record::UpdateCounts {
                     kl_above_limit: 1,
                     share_above_claim: 0,
                 }),

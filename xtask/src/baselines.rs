@@ -9,11 +9,11 @@
 use std::path::Path;
 
 use agents::episode_terms::EpisodeAccumulator;
-use agents::record::{EvalResult, RunInfo, write_json};
 use anyhow::Context;
 use envs::{Env, Task};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use runs::{EvalResult, RunInfo, files, write_json};
 
 /// A policy that needs no training.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -53,7 +53,7 @@ pub struct BaselineEval {
     pub terms: Vec<agents::episode_terms::EpisodeTerms>,
 }
 
-// The written eval.json takes its statistics from `agents::record::EvalResult::from_returns`; the tests read the
+// The written eval.json takes its statistics from `runs::EvalResult::from_returns`; the tests read the
 // mean directly.
 #[cfg(test)]
 impl BaselineEval {
@@ -85,7 +85,7 @@ pub fn evaluate(
     let mut returns = Vec::with_capacity(episodes.min(1 << 16));
     let mut env_steps = 0;
     let mut terms = Vec::with_capacity(episodes);
-    let tolerance = agents::record::saturation_tolerances(&low, &high);
+    let tolerance = runs::saturation_tolerances(&low, &high);
     for episode in 0..episodes {
         env.reset(Some(seed.wrapping_add(episode as u64)));
         let mut episode_return = 0.0;
@@ -167,15 +167,15 @@ pub fn write_run(
         env_steps: Some(eval.env_steps),
         updates: Some(0),
         finished: Some(true),
-        machine: Some(agents::record::machine_description()),
+        machine: Some(runs::machine_description()),
         variant: profile.variant.map(str::to_owned),
     };
     let eval_json = EvalResult::from_returns(eval.returns.clone(), baseline == Baseline::Zero);
     std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
     // eval.json last: its presence is what marks the run finished.
-    write_json(&dir.join("run.json"), &run)?;
-    write_json(&dir.join("eval.json"), &eval_json)?;
-    agents::run_record::RunRecord::from_run_dir(dir, None)?.write(dir)?;
+    write_json(&dir.join(files::RUN), &run)?;
+    write_json(&dir.join(files::EVAL), &eval_json)?;
+    runs::RunRecord::from_run_dir(dir, None)?.write(dir)?;
     Ok(eval)
 }
 

@@ -60,12 +60,12 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 fn run_folder(args: &Args, dir: &std::path::Path) -> anyhow::Result<()> {
     // One owner per run folder from the evaluation to the write of eval.json, so that no `train` of the same folder
     // can finish in between and have its eval.json replaced by this one.
-    let _lock = agents::lock::RunLock::acquire(dir)?;
+    let _lock = runs::RunLock::acquire(dir)?;
     let (result, terms) = agents::run::evaluate_run_terms(dir, args.episodes)
         .with_context(|| format!("evaluating {}", dir.display()))?;
-    let eval_path = dir.join(agents::run::files::EVAL);
+    let eval_path = dir.join(runs::files::EVAL);
     if !eval_path.exists() && agents::run::checkpoint_finished(dir)? {
-        agents::record::write_json(&eval_path, &result)?;
+        runs::write_json(&eval_path, &result)?;
         eprintln!("wrote {}", eval_path.display());
     }
     if let Some(path) = &args.terms {
@@ -106,7 +106,7 @@ fn run_baseline(args: &Args, name: &str) -> anyhow::Result<()> {
         .context("--baseline needs --terms FILE")?;
     agents::episode_terms::write_csv(path, &eval.terms)?;
     eprintln!("wrote {}", path.display());
-    let result = agents::record::EvalResult::from_returns(eval.returns, baseline == Baseline::Zero);
+    let result = runs::EvalResult::from_returns(eval.returns, baseline == Baseline::Zero);
     println!("{}", serde_json::to_string_pretty(&result)?);
     Ok(())
 }

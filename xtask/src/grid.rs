@@ -1,5 +1,5 @@
-//! The experiment grid of `cargo xtask reproduce`: tasks × algorithms × seeds under one profile, its on-disk layout,
-//! and disjoint shards of it for running on several machines.
+//! The experiment grid of `cargo xtask reproduce`: tasks × algorithms × seeds under one profile (each run a
+//! [`runs::RunKey`], which spells its folder), and disjoint shards of it for running on several machines.
 //!
 //! The grid is enumerated in one fixed order (task, then algorithm, then seed, each in the order given), and shard
 //! `i/n` takes every run whose position `p` satisfies `p mod n = i − 1`. Interleaving rather than cutting contiguous
@@ -7,12 +7,12 @@
 //! together cover it whatever `n` is.
 
 use std::fmt;
-use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
 use agents::config::Algo;
 use anyhow::{Context, bail};
 use envs::Task;
+use runs::RunKey;
 
 use crate::baselines::Baseline;
 
@@ -44,44 +44,6 @@ pub fn valid_tasks() -> Vec<&'static str> {
 /// [`Baseline::ALL`].
 pub const BASELINES: [&str; Baseline::ALL.len()] = names_of!(Baseline::ALL, name);
 
-/// One training run of the grid.
-#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct RunSpec {
-    /// Profile name, e.g. `paper`; also the first folder level under the results root.
-    pub profile: String,
-    /// Lowercase task name, as `envs` spells it.
-    pub task: String,
-    /// Algorithm name, e.g. `ppo-cim-2`.
-    pub algo: String,
-    /// Seed of the run.
-    pub seed: u64,
-}
-
-impl RunSpec {
-    /// The run's folder: `<root>/<profile>/<task>/<algo>/seed-<seed>/`.
-    pub fn dir(&self, root: &Path) -> PathBuf {
-        root.join(&self.profile)
-            .join(&self.task)
-            .join(&self.algo)
-            .join(format!("seed-{}", self.seed))
-    }
-
-    /// A run is finished when its `eval.json` exists: it is written last, atomically.
-    pub fn is_finished(&self, root: &Path) -> bool {
-        self.dir(root).join("eval.json").is_file()
-    }
-}
-
-impl fmt::Display for RunSpec {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{}/{}/{}/seed-{}",
-            self.profile, self.task, self.algo, self.seed
-        )
-    }
-}
-
 /// A shard `i/n` of a grid: the `index`-th (1-based) of `count` disjoint slices.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Shard {
@@ -107,7 +69,7 @@ impl Shard {
     }
 
     /// The runs of `runs` (in the grid's fixed order) that belong to this shard.
-    pub fn select(&self, runs: Vec<RunSpec>) -> Vec<RunSpec> {
+    pub fn select(&self, runs: Vec<RunKey>) -> Vec<RunKey> {
         runs.into_iter()
             .enumerate()
             .filter(|(position, _)| self.contains(*position))
@@ -143,7 +105,7 @@ impl fmt::Display for Shard {
 
 /// The runs of `profile` over `tasks × algos × seeds`, in the grid's fixed order. Baselines (see [`BASELINES`])
 /// take only the first seed: their evaluation is seeded per episode and they have nothing to train.
-pub fn enumerate(profile: &str, tasks: &[String], algos: &[String], seeds: &[u64]) -> Vec<RunSpec> {
+pub fn enumerate(profile: &str, tasks: &[String], algos: &[String], seeds: &[u64]) -> Vec<RunKey> {
     let mut runs = Vec::with_capacity(tasks.len() * algos.len() * seeds.len());
     for task in tasks {
         for algo in algos {
@@ -153,12 +115,7 @@ pub fn enumerate(profile: &str, tasks: &[String], algos: &[String], seeds: &[u64
                 seeds
             };
             for &seed in algo_seeds {
-                runs.push(RunSpec {
-                    profile: profile.to_owned(),
-                    task: task.clone(),
-                    algo: algo.clone(),
-                    seed,
-                });
+                runs.push(RunKey::new(profile, task, algo, seed));
             }
         }
     }
@@ -278,7 +235,7 @@ mod tests {
             "120 trained runs and 2 baselines per task"
         );
         for count in [1, 2, 3, 7, 120, 200] {
-            let mut union: Vec<RunSpec> = (1..=count)
+            let mut union: Vec<RunKey> = (1..=count)
                 .flat_map(|i| Shard::new(i, count).unwrap().select(whole.clone()))
                 .collect();
             assert_eq!(union.len(), whole.len(), "{count} shards");
@@ -329,20 +286,6 @@ mod tests {
         assert!(
             message.contains("hoper") && message.contains("hopper"),
             "{message}"
-        );
-    }
-
-    #[test]
-    fn run_folders_follow_the_contract() {
-        let run = RunSpec {
-            profile: "paper".into(),
-            task: "hopper".into(),
-            algo: "ppo-cim-2".into(),
-            seed: 3,
-        };
-        assert_eq!(
-            run.dir(Path::new("results")),
-            Path::new("results/paper/hopper/ppo-cim-2/seed-3")
         );
     }
 }

@@ -53,7 +53,7 @@ enum Task {
 const BUILD_COMMIT: &str = env!("PPO_CIM_BUILD_COMMIT");
 
 fn main() -> anyhow::Result<()> {
-    agents::run_record::set_code_version(BUILD_COMMIT.to_owned());
+    runs::record::set_code_version(BUILD_COMMIT.to_owned());
     match Cli::parse().task {
         Task::Reproduce(args) => reproduce::run(&args),
         Task::Ablation(args) => ablation::run(&args),

@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 
-use agents::run_record::{RECORD_FILE, RunRecord, UNKNOWN_CODE_VERSION, code_version};
+use runs::record::{RECORD_FILE, RunRecord, UNKNOWN_CODE_VERSION, code_version};
 
 /// Arguments of `cargo xtask record`.
 #[derive(Debug, clap::Args)]
@@ -56,7 +56,7 @@ pub fn record_of_finished(dir: &Path, variant: Option<String>) -> anyhow::Result
     let Some(eval) = &record.eval else {
         bail!("{}: no eval.json, the run is not finished", dir.display());
     };
-    let trained = dir.join(agents::run::files::CHECKPOINT).is_file();
+    let trained = dir.join(runs::files::CHECKPOINT).is_file();
     if eval.other_mode.is_none() && trained {
         let both = agents::run::evaluate_run_both(dir, Some(eval.episodes))
             .with_context(|| format!("evaluating {} in both modes", dir.display()))?;

@@ -27,8 +27,9 @@ use anyhow::{Context, bail};
 use agents::config::{Algo, BudgetUnit};
 
 use crate::baselines::{self, Baseline};
-use crate::grid::{self, BASELINES, PAPER_ALGOS, PAPER_TASKS, RunSpec, Shard};
+use crate::grid::{self, BASELINES, PAPER_ALGOS, PAPER_TASKS, Shard};
 use crate::progress::{Monitor, RunMonitor, RunPlan, Style};
+use runs::RunKey;
 
 /// Arguments of `cargo xtask reproduce`.
 #[derive(Debug, Clone, clap::Args)]
@@ -105,12 +106,9 @@ pub struct Plan {
 
 impl Plan {
     /// The folder under the results root, and the report's profile label: `<profile>` or `<profile>@<variant>`,
-    /// as records label a variant (`agents::run_record::RunRecord::profile_label`).
+    /// as records label a variant (`runs::key::profile_label`).
     pub fn folder(&self) -> String {
-        match &self.variant {
-            Some(variant) => format!("{}@{variant}", self.profile),
-            None => self.profile.clone(),
-        }
+        runs::key::profile_label(&self.profile, self.variant.as_deref())
     }
 }
 
@@ -120,7 +118,7 @@ pub struct Prepared {
     /// What every run shares.
     pub plan: Plan,
     /// The runs of the grid (or of its shard), in the grid's order.
-    pub runs: Vec<RunSpec>,
+    pub runs: Vec<RunKey>,
 }
 
 /// Checks every argument (profile, tasks, algorithms, seeds, shard, `--set`) and resolves the grid, training nothing;
@@ -177,15 +175,7 @@ pub fn prepare(args: &Args) -> anyhow::Result<Prepared> {
     // Resolve one configuration up front so that a bad --set fails before any run starts.
     for task in &tasks {
         for algo in &algos {
-            run_config(
-                &plan,
-                &RunSpec {
-                    profile: profile.clone(),
-                    task: task.clone(),
-                    algo: algo.clone(),
-                    seed: seeds[0],
-                },
-            )?;
+            run_config(&plan, &RunKey::new(&profile, task, algo, seeds[0]))?;
         }
     }
 
@@ -209,7 +199,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let profile = plan.profile.clone();
     let shard = args.shard.unwrap_or(Shard::WHOLE);
     crate::progress::exit_on_interrupt_with_resume_hint()?;
-    let mut pending: Vec<RunSpec> = Vec::new();
+    let mut pending: Vec<RunKey> = Vec::new();
     for run in &runs {
         let recorded = check_records(&plan, run)?;
         if run.is_finished(&plan.results) {
@@ -267,15 +257,15 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
 
 /// Whether `run` has a record under the results root or one of the plan's records trees. A record of another
 /// configuration, or one that disagrees with the run's finished raw folder, is an error naming the paths.
-fn check_records(plan: &Plan, run: &RunSpec) -> anyhow::Result<bool> {
+fn check_records(plan: &Plan, run: &RunKey) -> anyhow::Result<bool> {
     let mut found = false;
     let raw_dir = run.dir(&plan.results);
     for root in std::iter::once(&plan.results).chain(&plan.records) {
-        let path = run.dir(root).join(agents::run_record::RECORD_FILE);
+        let path = run.dir(root).join(runs::record::RECORD_FILE);
         if !path.is_file() {
             continue;
         }
-        let record = agents::run_record::RunRecord::read(&path)?;
+        let record = runs::RunRecord::read(&path)?;
         if let Some(text) = &record.config_toml
             && Baseline::from_name(&run.algo).is_none()
         {
@@ -297,7 +287,7 @@ fn check_records(plan: &Plan, run: &RunSpec) -> anyhow::Result<bool> {
         }
         // A record inside the raw folder itself was written from it by training; the report checks that pair.
         if run.is_finished(&plan.results) && path.parent() != Some(raw_dir.as_path()) {
-            let raw = agents::run_record::RunRecord::from_run_dir(&raw_dir, plan.variant.clone())?;
+            let raw = runs::RunRecord::from_run_dir(&raw_dir, plan.variant.clone())?;
             if let Some(what) = record.disagreement(&raw) {
                 bail!(
                     "{run}: the record {} and the raw folder {} disagree ({what})",
@@ -339,11 +329,11 @@ fn workers(requested: Option<usize>, pending: usize) -> anyhow::Result<usize> {
 /// does not stop the others.
 fn run_pool(
     plan: &Plan,
-    pending: Vec<RunSpec>,
+    pending: Vec<RunKey>,
     finished_before: usize,
     jobs: usize,
     progress_every: Duration,
-) -> anyhow::Result<Vec<(RunSpec, anyhow::Error)>> {
+) -> anyhow::Result<Vec<(RunKey, anyhow::Error)>> {
     if pending.is_empty() {
         return Ok(Vec::new());
     }
@@ -383,7 +373,7 @@ fn run_pool(
 }
 
 /// What the progress view needs to know of a run's cost.
-fn run_plan(plan: &Plan, run: &RunSpec) -> anyhow::Result<RunPlan> {
+fn run_plan(plan: &Plan, run: &RunKey) -> anyhow::Result<RunPlan> {
     let label = format!("{}/{}/{}", run.task, run.algo, run.seed);
     Ok(if Baseline::from_name(&run.algo).is_some() {
         let reference = baseline_reference(plan, run)?;
@@ -409,10 +399,10 @@ fn run_plan(plan: &Plan, run: &RunSpec) -> anyhow::Result<RunPlan> {
 }
 
 /// The configuration whose episode cap and test-episode count a baseline of `run.task` uses.
-fn baseline_reference(plan: &Plan, run: &RunSpec) -> anyhow::Result<agents::config::Config> {
+fn baseline_reference(plan: &Plan, run: &RunKey) -> anyhow::Result<agents::config::Config> {
     run_config(
         plan,
-        &RunSpec {
+        &RunKey {
             algo: PAPER_ALGOS[0].to_owned(),
             ..run.clone()
         },
@@ -420,7 +410,7 @@ fn baseline_reference(plan: &Plan, run: &RunSpec) -> anyhow::Result<agents::conf
 }
 
 /// Runs one grid entry to completion: a baseline evaluation, or training (resuming if interrupted) and evaluation.
-fn execute(plan: &Plan, run: &RunSpec, progress: &RunMonitor<'_>) -> anyhow::Result<()> {
+fn execute(plan: &Plan, run: &RunKey, progress: &RunMonitor<'_>) -> anyhow::Result<()> {
     let dir = run.dir(&plan.results);
     if let Some(baseline) = Baseline::from_name(&run.algo) {
         // Same episode cap and number of test episodes as the trained agents of this task.
@@ -448,7 +438,7 @@ fn execute(plan: &Plan, run: &RunSpec, progress: &RunMonitor<'_>) -> anyhow::Res
 }
 
 /// The resolved configuration of one run of the grid.
-fn run_config(plan: &Plan, run: &RunSpec) -> anyhow::Result<agents::config::Config> {
+fn run_config(plan: &Plan, run: &RunKey) -> anyhow::Result<agents::config::Config> {
     let algo: Algo = run.algo.parse()?;
     let mut config = agents::run::resolve_config(
         &plan.profile,
@@ -466,7 +456,7 @@ fn run_config(plan: &Plan, run: &RunSpec) -> anyhow::Result<agents::config::Conf
 /// Refuses to reuse a finished run whose recorded `config.toml` is not the configuration this invocation asks for
 /// (e.g. the same grid with another `--set`): the error names the first differing key and both values. Baselines
 /// record no configuration and are not checked.
-fn check_finished_config(plan: &Plan, run: &RunSpec) -> anyhow::Result<()> {
+fn check_finished_config(plan: &Plan, run: &RunKey) -> anyhow::Result<()> {
     if Baseline::from_name(&run.algo).is_some() {
         return Ok(());
     }

@@ -46,7 +46,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     let workdir = std::env::current_dir()?;
     let binary = std::env::current_exe().context("locating the xtask binary")?;
     let script = render(args, &binary, &workdir)?;
-    agents::record::write_atomic(&args.out, script.as_bytes())?;
+    runs::write_atomic(&args.out, script.as_bytes())?;
     let report = report_command(&binary, &checked_reproduce_args(args)?);
     println!(
         "slurm: wrote {} ({} array tasks)",
@@ -190,17 +190,19 @@ pub fn render(args: &Args, binary: &Path, workdir: &Path) -> anyhow::Result<Stri
     Ok(text)
 }
 
-/// Quotes `value` for a POSIX shell unless it is made only of safe characters.
+/// Quotes `value` for a POSIX shell (unchanged when it needs no quotes), through the `shlex` crate rather than by
+/// hand. Its output is as correct in every place this module and the resume hint put a word: a command line, `cd`, a
+/// word glued after a closing `"` (`export ...="sbatch ... "WORD`) and `--wrap`'s nested command. It quotes a little
+/// more than a POSIX shell needs (`=` and `,` too), which costs a pair of quotes, never a meaning.
 pub(crate) fn shell_quote(value: &str) -> String {
-    let safe = !value.is_empty()
-        && value
-            .chars()
-            .all(|c| c.is_ascii_alphanumeric() || "-_./=:,+".contains(c));
-    if safe {
-        value.to_owned()
-    } else {
-        format!("'{}'", value.replace('\'', "'\\''"))
-    }
+    // A NUL byte is the one thing a shell word cannot hold (shlex's only error), and no argument, path or name
+    // reaching here can contain one: the OS passes arguments and paths as C strings. `allow_nul` keeps such a byte
+    // inside the quotes rather than failing, so the quoter has no error left and `unwrap_or` never takes its arm.
+    shlex::Quoter::new()
+        .allow_nul(true)
+        .quote(value)
+        .unwrap_or(std::borrow::Cow::Borrowed(value))
+        .into_owned()
 }
 
 #[cfg(test)]
@@ -320,9 +322,29 @@ mod tests {
         assert!(message.contains("--shard"), "{message}");
     }
 
+    /// Odd words come back unchanged from a real `sh` (`printf %s WORD`), and plain paths stay unquoted. The expected strings are shlex 2.0's choice: single quotes unless the word has a `'`,
+    /// then double quotes.
     #[test]
     fn odd_paths_are_quoted() {
-        assert_eq!(shell_quote("/a b/it's"), "'/a b/it'\\''s'");
+        assert_eq!(shell_quote("/a b/it's"), "\"/a b/it's\"");
         assert_eq!(shell_quote("/plain/path"), "/plain/path");
+        assert_eq!(shell_quote("/my results"), "'/my results'");
+        assert_eq!(shell_quote(""), "''");
+        for word in [
+            "/a b/it's",
+            "$HOME `x` \\ \"q\"",
+            "a;b|c&d",
+            "tab\there",
+            "ünï code",
+            "!bang",
+            "*?[x]",
+        ] {
+            let quoted = shell_quote(word);
+            let out = std::process::Command::new("sh")
+                .args(["-c", &format!("printf %s {quoted}")])
+                .output()
+                .unwrap();
+            assert_eq!(String::from_utf8_lossy(&out.stdout), word, "{quoted}");
+        }
     }
 }

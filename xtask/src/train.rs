@@ -89,10 +89,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         &sets,
     )?;
     let out = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from(format!(
-            "results/{}/{}/{}/seed-{}",
-            config.profile, config.task, config.algo, config.seed
-        ))
+        runs::RunKey::new(
+            &config.profile,
+            &config.task,
+            config.algo.as_str(),
+            config.seed,
+        )
+        .dir(std::path::Path::new("results"))
     });
     crate::progress::exit_on_interrupt_with_resume_hint()?;
     let monitor = crate::progress::Monitor::new(
@@ -152,7 +155,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         recorded(summary.info.updates),
         recorded(summary.info.wall_time_s.map(|s| format!("{s:.1}"))),
         summary.eval.episodes,
-        agents::record::mode_name(summary.eval.deterministic),
+        runs::mode_name(summary.eval.deterministic),
         summary.eval.mean,
         summary.eval.std
     );

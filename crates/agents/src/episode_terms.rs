@@ -11,7 +11,7 @@ use std::path::Path;
 use envs::Step;
 
 use crate::error::Result;
-use crate::record::{mode_name, write_atomic};
+use runs::{mode_name, write_atomic};
 
 /// One evaluation episode, broken down. The reward terms are summed over the episode's steps, so
 /// `forward + healthy + other − ctrl_cost − contact_cost` equals `ret` up to rounding (the tasks add them in
@@ -159,5 +159,5 @@ pub fn write_csv(path: &Path, rows: &[EpisodeTerms]) -> Result<()> {
             obs.join(" "),
         ));
     }
-    write_atomic(path, out.as_bytes())
+    Ok(write_atomic(path, out.as_bytes())?)
 }

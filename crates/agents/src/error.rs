@@ -198,9 +198,63 @@ impl AgentError {
 /// Shorthand used throughout the crate.
 pub type Result<T, E = AgentError> = std::result::Result<T, E>;
 
+/// `runs`' typed errors keep their meaning: a held lock is [`AgentError::RunLocked`], a file that breaks the
+/// contract is [`AgentError::RunFolder`], an OS error is [`AgentError::Io`] with the action in its message.
+impl From<runs::Error> for AgentError {
+    fn from(e: runs::Error) -> Self {
+        match e {
+            runs::Error::Locked { dir, holder } => AgentError::RunLocked { dir, holder },
+            runs::Error::Malformed { path, reason } => AgentError::RunFolder { path, reason },
+            runs::Error::Io {
+                path,
+                action,
+                source,
+            } => AgentError::io(
+                path,
+                std::io::Error::new(source.kind(), format!("{action}: {source}")),
+            ),
+            other => AgentError::RunFolder {
+                path: std::path::PathBuf::new(),
+                reason: other.to_string(),
+            },
+        }
+    }
+}
+
 /// `divergence`'s typed errors become [`AgentError::Divergence`] with their message, so `?` converts them.
 impl From<divergence::Error> for AgentError {
     fn from(e: divergence::Error) -> Self {
         AgentError::Divergence(e.to_string())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A `runs` error keeps its file and its kind through `?`: malformed content is a run-folder error, an OS error
+    /// stays an I/O error whose message says what was being done.
+    #[test]
+    fn runs_errors_keep_their_file_and_kind() {
+        let e: AgentError = runs::Error::Malformed {
+            path: "r/run.json".into(),
+            reason: "bad JSON".into(),
+        }
+        .into();
+        assert!(
+            matches!(&e, AgentError::RunFolder { path, .. } if path.ends_with("run.json")),
+            "{e}"
+        );
+        let e: AgentError = runs::Error::Io {
+            path: "r/eval.json".into(),
+            action: "read",
+            source: std::io::Error::from(std::io::ErrorKind::NotFound),
+        }
+        .into();
+        assert!(
+            matches!(&e, AgentError::Io { source, .. } if source.kind() == std::io::ErrorKind::NotFound),
+            "{e}"
+        );
+        assert!(e.to_string().contains("r/eval.json: read:"), "{e}");
     }
 }

@@ -11,8 +11,8 @@
 //! - [`trainer`]: one PPO update and its diagnostics.
 //! - [`run`]: a whole run in a run folder — [`run::train`], [`run::evaluate_run`] — following the run-folder
 //!   contract (`config.toml`, `run.json`, `metrics.csv`, `episodes.csv`, `eval.json`, `checkpoint.bin`).
-//! - [`record`]: the CSV and JSON writers.
-//! - [`lock`]: one owner per run folder (an OS lock held while training or evaluating).
+//!   The folder's layout, files, schemas, writers, record and lock are the `runs` crate's (the run-folder
+//!   contract), which this crate writes through.
 //! - [`fault`]: test-only kill points (`PPO_CIM_FAULT=<point>:<n>`) for the interruption tests.
 //!
 //! ```no_run
@@ -34,15 +34,12 @@ pub mod episode_terms;
 mod error;
 pub mod fault;
 mod gaussian;
-pub mod lock;
 mod named_enum;
 pub mod normalizer;
 pub mod objective;
 pub mod policy;
 pub mod profile;
-pub mod record;
 pub mod run;
-pub mod run_record;
 pub mod trainer;
 
 pub use error::{AgentError, Result};

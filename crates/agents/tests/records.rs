@@ -3,9 +3,9 @@
 use std::path::{Path, PathBuf};
 
 use agents::config::{Algo, Config};
-use agents::record::EvalResult;
 use agents::run::{self, files};
-use agents::run_record::{RECORD_FILE, RunRecord};
+use runs::EvalResult;
+use runs::record::{RECORD_FILE, RunRecord};
 
 fn tmp(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("agents-records-{}-{name}", std::process::id()));
@@ -22,7 +22,7 @@ fn config(profile: &str, algo: Algo, sets: &[(&str, &str)]) -> Config {
 }
 
 fn eval_json(dir: &Path) -> EvalResult {
-    agents::record::read_json(&dir.join(files::EVAL)).unwrap()
+    runs::read_json(&dir.join(files::EVAL)).unwrap()
 }
 
 /// The Table-3 mode of eval.json is what the code before evaluation in both modes wrote, to the last bit.
@@ -164,7 +164,7 @@ fn a_record_round_trips_and_matches_its_raw_folder() {
         err.contains("bad.json") && err.contains("not a run record"),
         "{err}"
     );
-    let this_version = format!("\"version\":{}", agents::run_record::RECORD_VERSION);
+    let this_version = format!("\"version\":{}", runs::record::RECORD_VERSION);
     assert!(text.contains(&this_version), "the record names its version");
     std::fs::write(&bad, text.replacen(&this_version, "\"version\":99", 1)).unwrap();
     let err = RunRecord::read(&bad).unwrap_err().to_string();

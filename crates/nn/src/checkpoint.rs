@@ -37,10 +37,8 @@
 //! # Ok::<(), nn::checkpoint::CheckpointError>(())
 //! ```
 
-use std::fs::{self, File};
-use std::io::Write;
+use std::fs;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicU64, Ordering};
 
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -184,37 +182,15 @@ fn memory_path() -> PathBuf {
     PathBuf::from("<memory>")
 }
 
-/// CRC-32 (IEEE 802.3 polynomial 0xEDB88320 reflected, init and final XOR 0xFFFFFFFF), as zlib's `crc32`.
-/// Check value: `crc32(b"123456789") == 0xCBF43926`.
+/// CRC-32 (IEEE 802.3 polynomial 0xEDB88320 reflected, init and final XOR 0xFFFFFFFF), as zlib's `crc32`, computed
+/// by the `crc32fast` crate (the same checksum the hand-written table computed before it, so checkpoints are
+/// unchanged). Check value: `crc32(b"123456789") == 0xCBF43926`.
 ///
 /// ```
 /// assert_eq!(nn::checkpoint::crc32(b"123456789"), 0xCBF4_3926);
 /// ```
 pub fn crc32(bytes: &[u8]) -> u32 {
-    const TABLE: [u32; 256] = {
-        let mut table = [0u32; 256];
-        let mut i = 0;
-        while i < 256 {
-            let mut c = i as u32;
-            let mut bit = 0;
-            while bit < 8 {
-                c = if c & 1 != 0 {
-                    0xEDB8_8320 ^ (c >> 1)
-                } else {
-                    c >> 1
-                };
-                bit += 1;
-            }
-            table[i] = c;
-            i += 1;
-        }
-        table
-    };
-    let mut crc = 0xFFFF_FFFFu32;
-    for &b in bytes {
-        crc = TABLE[((crc ^ b as u32) & 0xFF) as usize] ^ (crc >> 8);
-    }
-    crc ^ 0xFFFF_FFFF
+    crc32fast::hash(bytes)
 }
 
 fn check_kind(kind: &str) -> Result<(), CheckpointError> {
@@ -443,53 +419,26 @@ fn read_bytes(path: &Path) -> Result<Vec<u8>, CheckpointError> {
     })
 }
 
-/// Writes `bytes` to `path` through a fsynced temporary file in the same directory and a rename.
+/// Writes `bytes` to `path` through the workspace's one atomic write, [`runs::write_atomic`] (a fsynced temporary
+/// file in the same directory, a rename, a fsync of the directory); only the error type differs.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError> {
-    static COUNTER: AtomicU64 = AtomicU64::new(0);
-    let io = |action: &'static str, p: &Path| {
-        let p = p.to_path_buf();
-        move |source| CheckpointError::Io {
-            path: p,
+    runs::write_atomic(path, bytes).map_err(|e| match e {
+        runs::Error::Io {
+            path,
             action,
             source,
-        }
-    };
-    let file_name = path.file_name().ok_or_else(|| CheckpointError::Io {
-        path: path.into(),
-        action: "take the file name",
-        source: std::io::Error::new(std::io::ErrorKind::InvalidInput, "path has no file name"),
-    })?;
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    let mut tmp_name = std::ffi::OsString::from(".");
-    tmp_name.push(file_name);
-    tmp_name.push(format!(
-        ".tmp.{}.{}",
-        std::process::id(),
-        COUNTER.fetch_add(1, Ordering::Relaxed)
-    ));
-    let tmp = dir.join(tmp_name);
-    let result = (|| {
-        let mut file = File::create(&tmp).map_err(io("create temporary file", &tmp))?;
-        file.write_all(bytes)
-            .map_err(io("write temporary file", &tmp))?;
-        file.sync_all().map_err(io("fsync temporary file", &tmp))?;
-        drop(file);
-        fs::rename(&tmp, path).map_err(io("rename temporary file into place", path))?;
-        Ok(())
-    })();
-    if result.is_err() {
-        let _ = fs::remove_file(&tmp);
-        return result;
-    }
-    // Make the rename itself durable. Directories cannot be opened for fsync on every platform; Unix can.
-    #[cfg(unix)]
-    File::open(&dir)
-        .and_then(|d| d.sync_all())
-        .map_err(io("fsync directory", &dir))?;
-    Ok(())
+        } => CheckpointError::Io {
+            path,
+            action,
+            source,
+        },
+        // The atomic write reports nothing but I/O errors; anything else is named with the file all the same.
+        other => CheckpointError::Io {
+            path: path.into(),
+            action: "write atomically",
+            source: std::io::Error::other(other.to_string()),
+        },
+    })
 }
 
 /// Kind tag of a network checkpoint with optimiser `name`, e.g. `"nn.mlp+adam"`.

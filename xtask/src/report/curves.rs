@@ -1,4 +1,4 @@
-//! Figures 4 and 5 from the training logs, binned as in a run record (`agents::run_record`): a point is one bin of
+//! Figures 4 and 5 from the training logs, binned as in a run record (`runs::record`): a point is one bin of
 //! consecutive episodes or updates (at most 200 per run), so the figures from records and from raw folders are the
 //! same. The smoothing windows below are in episodes or updates and are applied as a trailing moving mean over
 //! `max(1, round(window / bin width))` bins; x is the last episode or update of a bin.

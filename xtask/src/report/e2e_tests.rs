@@ -31,11 +31,7 @@ impl Drop for TempDir {
 
 /// Writes one run folder; `eval` = (mean, std) or `None` for an unfinished run.
 fn write_run(root: &Path, task: &str, algo: &str, seed: u64, eval: Option<(f64, f64)>) -> PathBuf {
-    let dir = root
-        .join("paper")
-        .join(task)
-        .join(algo)
-        .join(format!("seed-{seed}"));
+    let dir = runs::RunKey::new("paper", task, algo, seed).dir(root);
     std::fs::create_dir_all(&dir).unwrap();
     let finished = eval.is_some();
     std::fs::write(

@@ -53,7 +53,7 @@ pub trait Figure {
 
 /// Writes a text file through the workspace's one atomic write (temporary file, fsync, rename, fsync of the folder).
 pub fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
-    Ok(agents::record::write_atomic(path, text.as_bytes())?)
+    Ok(runs::write_atomic(path, text.as_bytes())?)
 }
 
 /// Which files [`save`] writes for each figure (`cargo xtask report --formats`).
@@ -112,7 +112,7 @@ pub fn save(figure: &impl Figure, stem: &Path, formats: Formats) -> anyhow::Resu
     // also makes it durable; a crash leaves at most a stray `.partial.png`, never a truncated figure.
     let png_bytes =
         std::fs::read(&png_tmp).with_context(|| format!("reading {}", png_tmp.display()))?;
-    agents::record::write_atomic(&png, &png_bytes)?;
+    runs::write_atomic(&png, &png_bytes)?;
     std::fs::remove_file(&png_tmp).with_context(|| format!("removing {}", png_tmp.display()))?;
     if formats == Formats::Png {
         return Ok(Saved { png, svg: None });

@@ -5,28 +5,9 @@ use std::collections::BTreeMap;
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-/// Identity of a run: the same key found twice under the given roots is a conflict unless identical.
-#[derive(Debug, Clone, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub struct RunKey {
-    /// Protocol profile (`paper`, `released`, `modern`, ...).
-    pub profile: String,
-    /// Task folder name (`hopper`, ...).
-    pub task: String,
-    /// Algorithm folder name (`ppo-clip`, ..., or a baseline `random` / `zero`).
-    pub algo: String,
-    /// Seed.
-    pub seed: u64,
-}
-
-impl fmt::Display for RunKey {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(
-            f,
-            "{}/{}/{}/seed-{}",
-            self.profile, self.task, self.algo, self.seed
-        )
-    }
-}
+/// Identity of a run (the run-folder contract's key): the same key found twice under the given roots is a conflict
+/// unless identical.
+pub use runs::RunKey;
 
 /// A malformed or unreadable input, naming where it is.
 #[derive(Debug, thiserror::Error)]
@@ -143,7 +124,7 @@ pub enum LoadError {
 
 /// `run.json` and `eval.json` are read with the writer's own types, so a field cannot mean one thing to training
 /// and another to the report; they accept older writers' and baselines' files (see their docs).
-pub use agents::record::{EvalResult, RunInfo};
+pub use runs::{EvalResult, RunInfo};
 
 /// One row of `episodes.csv`.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -188,7 +169,7 @@ pub struct Run {
     pub code_version: Option<String>,
 }
 
-/// The binned logs of a run (see `agents::run_record`).
+/// The binned logs of a run (see `runs::record`).
 #[derive(Debug, Clone, Default)]
 pub struct Binned {
     /// `episodes.csv` binned.
@@ -199,7 +180,7 @@ pub struct Binned {
     pub update_counts: Option<UpdateCounts>,
 }
 
-pub use agents::run_record::{RunRecord, Series, Summary, UpdateCounts};
+pub use runs::record::{RunRecord, Series, Summary, UpdateCounts};
 
 impl Run {
     /// Finished: its `eval.json` exists.
@@ -406,32 +387,6 @@ pub fn parse_metrics(path: &Path, text: &str) -> Result<Vec<MetricsRow>, LoadErr
         .collect()
 }
 
-/// Key of a folder from its path `…/<profile>/<task>/<algo>/seed-<n>`.
-fn key_from_path(dir: &Path) -> Option<RunKey> {
-    let parts: Vec<&str> = dir
-        .components()
-        .rev()
-        .take(4)
-        .filter_map(|c| c.as_os_str().to_str())
-        .collect();
-    let [seed, algo, task, profile] = parts.as_slice() else {
-        return None;
-    };
-    Some(RunKey {
-        profile: (*profile).to_string(),
-        task: (*task).to_string(),
-        algo: (*algo).to_string(),
-        seed: seed.strip_prefix("seed-")?.parse().ok()?,
-    })
-}
-
-fn is_seed_folder(dir: &Path) -> bool {
-    dir.file_name()
-        .and_then(|n| n.to_str())
-        .and_then(|n| n.strip_prefix("seed-"))
-        .is_some_and(|n| n.parse::<u64>().is_ok())
-}
-
 fn record_error(path: &Path, e: impl fmt::Display) -> LoadError {
     LoadError::Record {
         path: path.to_path_buf(),
@@ -441,12 +396,7 @@ fn record_error(path: &Path, e: impl fmt::Display) -> LoadError {
 
 /// A run read from its `record.json` alone.
 fn run_from_record(dir: &Path, path: &Path, record: RunRecord) -> Result<Run, LoadError> {
-    let key = RunKey {
-        profile: record.profile_label(),
-        task: record.info.task.clone(),
-        algo: record.info.algo.clone(),
-        seed: record.info.seed,
-    };
+    let key = record.key();
     // Through serde, so that a field means the same whether it came from run.json/eval.json or from a record.
     let info = record.info;
     let eval = record.eval;
@@ -477,7 +427,7 @@ fn run_from_record(dir: &Path, path: &Path, record: RunRecord) -> Result<Run, Lo
 /// from its raw files and its record must agree with them ([`LoadError::Disagree`]); the record's evaluation is used
 /// when it has a mode that the raw `eval.json` predates.
 pub fn load_run(dir: &Path) -> Result<Run, LoadError> {
-    let record_path = dir.join(agents::run_record::RECORD_FILE);
+    let record_path = dir.join(runs::record::RECORD_FILE);
     let stored = if record_path.is_file() {
         Some(RunRecord::read(&record_path).map_err(|e| record_error(&record_path, e))?)
     } else {
@@ -516,16 +466,8 @@ fn load_raw(dir: &Path) -> Result<Run, LoadError> {
         .map(|t| parse_json(&info_path, &t))
         .transpose()?;
     let key = match &info {
-        Some(i) => RunKey {
-            profile: match &i.variant {
-                Some(variant) => format!("{}@{variant}", i.profile),
-                None => i.profile.clone(),
-            },
-            task: i.task.clone(),
-            algo: i.algo.clone(),
-            seed: i.seed,
-        },
-        None => key_from_path(dir).ok_or_else(|| LoadError::Unidentified {
+        Some(i) => i.key(),
+        None => RunKey::from_path(dir).ok_or_else(|| LoadError::Unidentified {
             path: dir.to_path_buf(),
         })?,
     };
@@ -545,7 +487,7 @@ fn load_raw(dir: &Path) -> Result<Run, LoadError> {
     if let Some(t) = read_optional(&episodes_path)? {
         episode_rows = Some(parse_episodes(&episodes_path, &t)?.len());
         binned.episodes = Some(
-            agents::run_record::bin_episodes(&episodes_path, &t)
+            runs::record::bin_episodes(&episodes_path, &t)
                 .map_err(|e| record_error(&episodes_path, e))?,
         );
     }
@@ -553,7 +495,7 @@ fn load_raw(dir: &Path) -> Result<Run, LoadError> {
     let mut metrics_rows = None;
     if let Some(t) = read_optional(&metrics_path)? {
         metrics_rows = Some(parse_metrics(&metrics_path, &t)?.len());
-        let (series, counts) = agents::run_record::bin_metrics(&metrics_path, &t)
+        let (series, counts) = runs::record::bin_metrics(&metrics_path, &t)
             .map_err(|e| record_error(&metrics_path, e))?;
         binned.metrics = Some(series);
         binned.update_counts = Some(counts);
@@ -598,8 +540,8 @@ fn load_raw(dir: &Path) -> Result<Run, LoadError> {
 
 fn find_run_dirs(root: &Path, out: &mut Vec<PathBuf>) -> Result<(), LoadError> {
     if root.join("run.json").is_file()
-        || root.join(agents::run_record::RECORD_FILE).is_file()
-        || is_seed_folder(root)
+        || root.join(runs::record::RECORD_FILE).is_file()
+        || runs::key::is_seed_folder(root)
     {
         out.push(root.to_path_buf());
         return Ok(());
@@ -776,8 +718,8 @@ mod tests {
 
     #[test]
     fn key_from_path_reads_the_layout() {
-        let key = key_from_path(Path::new("/r/paper/hopper/ppo-kl/seed-3")).unwrap();
+        let key = RunKey::from_path(Path::new("/r/paper/hopper/ppo-kl/seed-3")).unwrap();
         assert_eq!(key.to_string(), "paper/hopper/ppo-kl/seed-3");
-        assert_eq!(key_from_path(Path::new("seed-x")), None);
+        assert_eq!(RunKey::from_path(Path::new("seed-x")), None);
     }
 }

@@ -4,7 +4,7 @@
 
 use std::path::{Path, PathBuf};
 
-use agents::run_record::{RECORD_FILE, RunRecord};
+use runs::record::{RECORD_FILE, RunRecord};
 
 use super::{Args, figures, generate};
 
@@ -17,11 +17,7 @@ fn scratch(name: &str) -> PathBuf {
 
 /// A raw run folder with `updates` metrics rows and `episodes` episode rows whose numbers vary by run.
 fn write_raw(root: &Path, task: &str, algo: &str, seed: u64, returns: &[f64], rows: u64) {
-    let dir = root
-        .join("paper")
-        .join(task)
-        .join(algo)
-        .join(format!("seed-{seed}"));
+    let dir = runs::RunKey::new("paper", task, algo, seed).dir(root);
     std::fs::create_dir_all(&dir).unwrap();
     let trained = !matches!(algo, "random" | "zero");
     let info = format!(
@@ -402,7 +398,7 @@ fn the_report_names_the_code_that_trained_each_run() {
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     let expected = format!(
         "- Code (the commit that trained each run, from its record): `abc1234` (1), `{}` ({})",
-        agents::run_record::code_version(),
+        runs::record::code_version(),
         paths.len() - 1
     );
     assert!(md.contains(&expected), "{expected}\n{md}");

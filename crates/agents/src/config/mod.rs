@@ -29,7 +29,6 @@ pub use crate::objective::{
 };
 pub use options::{BudgetUnit, Estimator, Init, StdParam, Trigger, Truncation, ValueLoss};
 pub use overrides::OPTIONAL_FLOAT_KEYS;
-pub(crate) use overrides::toml_first_difference;
 pub use validate::{MAX_BATCH_SIZE, MAX_NETWORK_PARAMS, is_folder_safe_name};
 
 /// Run length, episode cap, checkpoints.

@@ -7,6 +7,8 @@ use crate::error::{AgentError, Result};
 
 use super::Config;
 
+use runs::toml_first_difference;
+
 /// Keys that a configuration may lack: they are written to `config.toml` only when set, so that adding them changed
 /// no existing run's recorded configuration. `--set` accepts them although the serialised table has no such entry.
 pub const OPTIONAL_FLOAT_KEYS: &[&str] = &["kl.beta_min", "kl.beta_max"];
@@ -19,46 +21,6 @@ fn parse_set_value(raw: &str) -> toml::Value {
             .remove("v")
             .unwrap_or_else(|| toml::Value::String(raw.to_owned())),
         Err(_) => toml::Value::String(raw.to_owned()),
-    }
-}
-
-/// The first key (in sorted order, dotted) whose value differs between two TOML values, with both values shown
-/// (`<absent>` for a missing key): the one comparison behind [`Config::first_difference`] and a record's
-/// configuration check.
-pub(crate) fn toml_first_difference(
-    a: &toml::Value,
-    b: &toml::Value,
-    prefix: &str,
-) -> Option<(String, String, String)> {
-    match (a, b) {
-        (toml::Value::Table(ta), toml::Value::Table(tb)) => {
-            let mut keys: Vec<&String> = ta.keys().chain(tb.keys()).collect();
-            keys.sort();
-            keys.dedup();
-            for k in keys {
-                let key = if prefix.is_empty() {
-                    k.clone()
-                } else {
-                    format!("{prefix}.{k}")
-                };
-                match (ta.get(k), tb.get(k)) {
-                    (Some(x), Some(y)) => {
-                        if let Some(d) = toml_first_difference(x, y, &key) {
-                            return Some(d);
-                        }
-                    }
-                    (x, y) => {
-                        let show = |v: Option<&toml::Value>| {
-                            v.map_or("<absent>".to_owned(), |v| v.to_string())
-                        };
-                        return Some((key, show(x), show(y)));
-                    }
-                }
-            }
-            None
-        }
-        _ if a == b => None,
-        _ => Some((prefix.to_owned(), a.to_string(), b.to_string())),
     }
 }
 
@@ -207,7 +169,8 @@ impl Config {
         self.apply_toml_str(&text, &path.display().to_string())
     }
 
-    /// The first key whose value differs between two configs: `(key, self's value, other's value)`.
+    /// The first key whose value differs between two configs: `(key, self's value, other's value)`, by the one
+    /// TOML comparison a record's configuration check uses too ([`runs::toml_first_difference`]).
     pub fn first_difference(&self, other: &Config) -> Option<(String, String, String)> {
         toml_first_difference(
             &toml::Value::Table(self.to_table()),

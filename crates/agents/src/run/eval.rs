@@ -13,11 +13,10 @@ use envs::{Env, EnvRng};
 use crate::config::Config;
 use crate::episode_terms::{EpisodeAccumulator, EpisodeTerms};
 use crate::error::{AgentError, Result};
-use crate::lock::RunLock;
 use crate::normalizer::ObsNormalizer;
 use crate::policy::Policy;
-use crate::record::{EvalResult, files};
 use crate::trainer::sample_action;
+use runs::{EvalResult, RunLock, files};
 
 use super::config_file::read_config_file;
 use super::folder::load_state;
@@ -123,7 +122,7 @@ fn evaluate_in(
     // Capacity capped: `episodes` is user input, and a huge count must fail as slowly as it runs, not abort here.
     let mut returns = Vec::with_capacity((episodes as usize).min(1 << 16));
     let (mut saturated, mut components) = (0u64, 0u64);
-    let tolerance = crate::record::saturation_tolerances(&low, &high);
+    let tolerance = runs::saturation_tolerances(&low, &high);
     for episode in 0..episodes {
         obs_raw.clear();
         obs_raw.extend_from_slice(env.reset(None));

@@ -1,5 +1,5 @@
 //! The checkpoint: its payload ([`RunState`]) and reading it back. The run folder's file names are
-//! [`crate::record::files`], beside the schema of the files they name.
+//! [`runs::files`], beside the schema of the files they name.
 
 use std::path::Path;
 
@@ -12,7 +12,7 @@ use envs::EnvRng;
 use crate::error::{AgentError, Result};
 use crate::normalizer::{ObsNormalizer, RewardScaler};
 use crate::policy::{Critic, Policy};
-use crate::record::files;
+use runs::files;
 
 /// The checkpoint container's kind tag: [`RunState`] followed by the run's CPU time so far (`Option<f64>`).
 pub const CHECKPOINT_KIND: &str = "agents-run-v2";

@@ -29,8 +29,7 @@ use envs::Env;
 
 use crate::config::Config;
 use crate::error::{AgentError, Result};
-use crate::lock::RunLock;
-use crate::record::{EvalResult, RunInfo, read_json, write_json};
+use runs::{EvalResult, RunInfo, RunLock, read_json, write_json};
 
 mod config_file;
 mod cpu_time;
@@ -39,7 +38,6 @@ mod folder;
 mod runner;
 mod streams;
 
-pub use crate::record::files;
 pub use config_file::{
     Facts, check_recorded_config, config_file_text, read_config_file, resolve_config, task_facts,
 };
@@ -47,6 +45,7 @@ pub use eval::{
     evaluate, evaluate_both, evaluate_run, evaluate_run_both, evaluate_run_terms, load_policy,
 };
 pub use folder::{CHECKPOINT_KIND, checkpoint_finished};
+pub use runs::files;
 pub use streams::stream_seed;
 
 use config_file::parse_task;
@@ -171,7 +170,7 @@ pub fn train_with_env(
     write_json(&out_dir.join(files::EVAL), &eval)?;
     // After eval.json: a crash in between leaves a finished run without a record, which `cargo xtask record`
     // writes later from the same files.
-    crate::run_record::RunRecord::from_run_dir(out_dir, None)?.write(out_dir)?;
+    runs::RunRecord::from_run_dir(out_dir, None)?.write(out_dir)?;
     Ok(RunSummary {
         out_dir: out_dir.to_owned(),
         info,

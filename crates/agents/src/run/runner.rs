@@ -15,11 +15,11 @@ use crate::error::{AgentError, Result};
 use crate::normalizer::{ObsNormalizer, RewardScaler};
 use crate::objective::Coefficient;
 use crate::policy::Policy;
-use crate::record::{
+use crate::trainer::{Agent, Rollout, UpdateStats, sample_action};
+use runs::{
     CsvAppender, EPISODES_HEADER, EpisodeRow, METRICS_HEADER, MetricsRow, RunInfo, files,
     machine_description, truncate_csv, write_atomic,
 };
-use crate::trainer::{Agent, Rollout, UpdateStats, sample_action};
 
 use super::config_file::Facts;
 use super::cpu_time::ThreadCpuClock;

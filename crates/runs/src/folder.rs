@@ -1,6 +1,7 @@
-//! Run-folder I/O: the per-update metrics CSV, the per-episode CSV, `run.json`, `eval.json`, and atomic writes.
+//! The files of a run folder: their names, the per-update metrics CSV, the per-episode CSV, `run.json` and
+//! `eval.json`.
 //!
-//! The file layout and the column order are the run-folder contract (`briefs/run-format.md`):
+//! The column order is part of the contract (see the crate docs):
 //! `metrics.csv` has one row per update, `episodes.csv` one row per finished training episode. Rows are written
 //! straight to the file (no user-space buffer) so an interrupted run keeps every row it wrote; before a checkpoint
 //! the CSVs are fsynced so the checkpoint's row counts never exceed what is on disk. On resume the CSVs are cut back
@@ -15,7 +16,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{AgentError, Result};
+use crate::atomic::write_atomic;
+use crate::error::{Error, Result};
+use crate::key::{RunKey, profile_label};
 
 /// The file names of the run-folder contract.
 pub mod files {
@@ -29,10 +32,12 @@ pub mod files {
     pub const EPISODES: &str = "episodes.csv";
     /// Evaluation, written last.
     pub const EVAL: &str = "eval.json";
-    /// Resumable state.
+    /// Resumable state (`nn`'s checkpoint container; its payload is `agents`' business).
     pub const CHECKPOINT: &str = "checkpoint.bin";
     /// The owner's lock (see [`crate::lock`]).
     pub const LOCK: &str = crate::lock::LOCK_FILE;
+    /// The compact record (see [`crate::record`]), derived from the files above.
+    pub const RECORD: &str = crate::record::RECORD_FILE;
 }
 
 /// The header of `metrics.csv`, in contract order.
@@ -42,23 +47,6 @@ wall_time_s";
 
 /// The header of `episodes.csv`.
 pub const EPISODES_HEADER: &str = "episode,env_steps,return,length,terminated";
-
-/// Writes `bytes` to `path` atomically through the workspace's one atomic write, [`nn::checkpoint::write_atomic`]
-/// (temporary file in the same folder, fsync, rename, fsync of the folder); only the error type is translated, so
-/// record files and checkpoints share the same durability guarantee.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
-    nn::checkpoint::write_atomic(path, bytes).map_err(|e| match e {
-        nn::checkpoint::CheckpointError::Io {
-            path,
-            action,
-            source,
-        } => AgentError::io(
-            path,
-            std::io::Error::new(source.kind(), format!("{action}: {source}")),
-        ),
-        other => AgentError::io(path, std::io::Error::other(other.to_string())),
-    })
-}
 
 /// One row of `metrics.csv`.
 #[derive(Clone, Debug, PartialEq, Default)]
@@ -105,6 +93,9 @@ fn opt(v: Option<f64>) -> String {
     v.map_or_else(String::new, |x| x.to_string())
 }
 
+// The rows are written by hand, not through the `csv` crate's writer: its serialiser formats floats with `ryu`
+// (`1.0`, `1e-7`), Rust's `Display` writes `1` and `0.0000001`, and every committed `metrics.csv` and
+// `episodes.csv` holds the latter; the files must stay byte for byte what they were.
 impl MetricsRow {
     /// The CSV line (without newline).
     pub fn to_csv(&self) -> String {
@@ -173,7 +164,7 @@ impl CsvAppender {
         let file = OpenOptions::new()
             .append(true)
             .open(path)
-            .map_err(|e| AgentError::io(path, e))?;
+            .map_err(|e| Error::io(path, "open for appending", e))?;
         Ok(Self {
             path: path.to_owned(),
             file,
@@ -188,7 +179,7 @@ impl CsvAppender {
         buf.push('\n');
         self.file
             .write_all(buf.as_bytes())
-            .map_err(|e| AgentError::io(&self.path, e))?;
+            .map_err(|e| Error::io(&self.path, "append a row", e))?;
         self.rows += 1;
         Ok(())
     }
@@ -202,7 +193,7 @@ impl CsvAppender {
     pub fn sync(&self) -> Result<()> {
         self.file
             .sync_data()
-            .map_err(|e| AgentError::io(&self.path, e))
+            .map_err(|e| Error::io(&self.path, "fsync", e))
     }
 }
 
@@ -213,22 +204,22 @@ pub fn truncate_csv(path: &Path, header: &str, keep_rows: u64) -> Result<()> {
         Ok(t) => t,
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             if keep_rows > 0 {
-                return Err(AgentError::RunFolder {
-                    path: path.to_owned(),
-                    reason: format!("missing, but the checkpoint expects {keep_rows} rows"),
-                });
+                return Err(Error::malformed(
+                    path,
+                    format!("missing, but the checkpoint expects {keep_rows} rows"),
+                ));
             }
             return write_atomic(path, format!("{header}\n").as_bytes());
         }
-        Err(e) => return Err(AgentError::io(path, e)),
+        Err(e) => return Err(Error::io(path, "read", e)),
     };
     let mut lines = text.split_inclusive('\n');
     let first = lines.next().unwrap_or("");
     if first.trim_end() != header {
-        return Err(AgentError::RunFolder {
-            path: path.to_owned(),
-            reason: format!("unexpected header `{}`", first.trim_end()),
-        });
+        return Err(Error::malformed(
+            path,
+            format!("unexpected header `{}`", first.trim_end()),
+        ));
     }
     let mut out = String::with_capacity(text.len());
     out.push_str(first);
@@ -244,10 +235,10 @@ pub fn truncate_csv(path: &Path, header: &str, keep_rows: u64) -> Result<()> {
         kept += 1;
     }
     if kept < keep_rows {
-        return Err(AgentError::RunFolder {
-            path: path.to_owned(),
-            reason: format!("has {kept} complete rows, the checkpoint expects {keep_rows}"),
-        });
+        return Err(Error::malformed(
+            path,
+            format!("has {kept} complete rows, the checkpoint expects {keep_rows}"),
+        ));
     }
     if out.len() != text.len() {
         write_atomic(path, out.as_bytes())?;
@@ -255,12 +246,11 @@ pub fn truncate_csv(path: &Path, header: &str, keep_rows: u64) -> Result<()> {
     Ok(())
 }
 
-/// `run.json` (run-format contract), for its writers (training, baselines) and its readers (resume, records, the
-/// report) alike.
+/// `run.json`, for its writers (training, baselines) and its readers (resume, records, the report) alike.
 ///
 /// Only the run's key is required. Every other field is optional so that files of older writers and baselines
 /// still load (a missing count means "not recorded", which the report treats differently from zero); every writer
-/// of this crate and xtask fills all of them, and `Some(x)` is written exactly as `x` was before the fields became
+/// (`agents`' training, xtask's baselines) fills all of them, and `Some(x)` is written exactly as `x` was before the fields became
 /// optional, so files are byte-for-byte what they were.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct RunInfo {
@@ -312,7 +302,19 @@ pub struct RunInfo {
     pub variant: Option<String>,
 }
 
-/// `eval.json` (run-format contract).
+impl RunInfo {
+    /// The run's key: its profile labelled with its variant (`<profile>@<variant>`), task, algorithm and seed.
+    pub fn key(&self) -> RunKey {
+        RunKey::new(
+            profile_label(&self.profile, self.variant.as_deref()),
+            &self.task,
+            &self.algo,
+            self.seed,
+        )
+    }
+}
+
+/// `eval.json`.
 ///
 /// The top-level fields are the evaluation in the profile's Table-3 mode (`eval.deterministic`), exactly as before
 /// evaluation in both modes existed, so older readers and older files keep working. `other_mode` holds the same
@@ -401,21 +403,16 @@ impl EvalResult {
 
 /// Writes a value as pretty JSON, atomically.
 pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
-    let mut text = serde_json::to_string_pretty(value).map_err(|e| AgentError::RunFolder {
-        path: path.to_owned(),
-        reason: e.to_string(),
-    })?;
+    let mut text =
+        serde_json::to_string_pretty(value).map_err(|e| Error::malformed(path, e.to_string()))?;
     text.push('\n');
     write_atomic(path, text.as_bytes())
 }
 
 /// Reads a JSON file.
 pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T> {
-    let text = std::fs::read_to_string(path).map_err(|e| AgentError::io(path, e))?;
-    serde_json::from_str(&text).map_err(|e| AgentError::RunFolder {
-        path: path.to_owned(),
-        reason: format!("bad JSON: {e}"),
-    })
+    let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
+    serde_json::from_str(&text).map_err(|e| Error::malformed(path, format!("bad JSON: {e}")))
 }
 
 /// `"<nproc> × <CPU model>"` from /proc/cpuinfo (or `unknown`).
@@ -480,51 +477,24 @@ mod tests {
         assert_eq!(serde_json::to_string_pretty(&full).unwrap(), expected);
     }
 
-    /// Every writer shares one atomic write. Threads of one process writing the same file must not share a temporary
-    /// file: the former record writer named it by pid alone, so a second writer truncated the first one's temporary
-    /// file and the first rename took the other's file away (the loser failed with "No such file"). Fails before this
-    /// fix with high probability (it races; 8 threads × 50 writes lost at least one rename on every try here), never
-    /// after. A failed write leaves no temporary file behind and names the target.
+    /// A variant's `run.json` keys its run under the label `<profile>@<variant>`, as records and trees do.
     #[test]
-    fn atomic_writes_from_threads_never_share_a_temporary_file() {
-        let dir = std::env::temp_dir().join(format!("agents-record-atomic-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        let target = dir.join("run.json");
-        let contents: Vec<String> = (0..8).map(|t| format!("{t}").repeat(4096 + t)).collect();
-        std::thread::scope(|scope| {
-            for text in &contents {
-                let target = &target;
-                scope.spawn(move || {
-                    for _ in 0..50 {
-                        write_atomic(target, text.as_bytes()).unwrap();
-                    }
-                });
-            }
-        });
-        let last = std::fs::read_to_string(&target).unwrap();
-        assert!(
-            contents.contains(&last),
-            "a torn file of {} bytes",
-            last.len()
-        );
-
-        let as_dir = dir.join("a-folder");
-        std::fs::create_dir_all(&as_dir).unwrap();
-        let err = write_atomic(&as_dir, b"x").unwrap_err();
-        assert!(err.to_string().contains("a-folder"), "{err}");
-        let mut left: Vec<_> = std::fs::read_dir(&dir)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        left.sort();
-        assert_eq!(left, ["a-folder", "run.json"]);
-        std::fs::remove_dir_all(&dir).unwrap();
+    fn a_run_json_names_its_key_with_the_variant() {
+        let info: RunInfo = serde_json::from_str(
+            r#"{"profile": "paper", "task": "hopper", "algo": "ppo-kl", "seed": 4, "variant": "batch"}"#,
+        )
+        .unwrap();
+        assert_eq!(info.key().to_string(), "paper@batch/hopper/ppo-kl/seed-4");
+        let plain = RunInfo {
+            variant: None,
+            ..info
+        };
+        assert_eq!(plain.key().to_string(), "paper/hopper/ppo-kl/seed-4");
     }
 
     #[test]
     fn truncate_keeps_header_and_rows() {
-        let dir = std::env::temp_dir().join(format!("agents-record-{}", std::process::id()));
+        let dir = std::env::temp_dir().join(format!("runs-folder-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let p = dir.join("m.csv");
         std::fs::write(&p, "a,b\n1,2\n3,4\n5,").unwrap();

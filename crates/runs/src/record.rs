@@ -19,11 +19,14 @@ use std::sync::OnceLock;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::toml_first_difference;
-use crate::error::{AgentError, Result};
-use crate::record::{EvalResult, RunInfo, files, mode_name, read_json, write_atomic};
+use crate::atomic::write_atomic;
+use crate::error::{Error, Result};
+use crate::folder::{EvalResult, RunInfo, files, mode_name, read_json};
+use crate::key::{RunKey, profile_label};
+use crate::toml_diff::toml_first_difference;
 
-/// The record's file name, in a run folder or a records tree (`<root>/<profile>/<task>/<algo>/seed-<n>/`).
+/// The record's file name, in a run folder or a records tree (`<root>/<profile>/<task>/<algo>/seed-<n>/`, see
+/// [`RunKey::dir`]).
 pub const RECORD_FILE: &str = "record.json";
 /// The `format` tag of a record.
 pub const RECORD_FORMAT: &str = "ppo-cim-run-record";
@@ -33,9 +36,16 @@ pub const RECORD_FORMAT: &str = "ppo-cim-run-record";
 pub const RECORD_VERSION: u32 = 2;
 /// At most this many bins per logged series: 200 points draw a learning curve as finely as a page shows it.
 pub const MAX_BINS: usize = 200;
-/// Per-update KL (either direction) above this counts as a trust-region failure in the health flags.
+/// Per-update KL (either direction) above this counts as a trust-region failure (the report's health flags).
+///
+/// Part of the record's schema, not only a report setting: [`UpdateCounts::kl_above_limit`] is counted at this
+/// threshold when the record is made, from every row of `metrics.csv`, which the record does not keep. Another
+/// threshold would need the raw logs, or a new record version with the counts it names.
 pub const KL_LIMIT: f64 = 1.0;
 /// ΔD_KL's share above this is the paper's Figure 4 claim ("over 90 %").
+///
+/// Part of the record's schema for the same reason as [`KL_LIMIT`]: [`UpdateCounts::share_above_claim`] is counted
+/// at it.
 pub const SHARE_CLAIM: f64 = 0.9;
 
 /// The code version of a record whose training code is not known.
@@ -204,39 +214,42 @@ struct Table {
     rows: Vec<Vec<Option<f64>>>,
 }
 
+/// Reads a log through the `csv` crate (which splits fields, skips empty lines and refuses a row of another width
+/// than the header, naming its line); the cells are the contract's numbers, `true`/`false` and empty cells.
 fn parse_csv(path: &Path, text: &str) -> Result<Table> {
-    let bad = |line: usize, reason: String| AgentError::RunFolder {
-        path: path.to_owned(),
-        reason: format!("line {line}: {reason}"),
-    };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .filter(|(_, l)| !l.trim().is_empty());
-    let header: Vec<String> = match lines.next() {
-        Some((_, l)) => l.split(',').map(|h| h.trim().to_owned()).collect(),
-        None => return Err(bad(1, "no header".into())),
+    let bad = |line: u64, reason: String| Error::malformed(path, format!("line {line}: {reason}"));
+    let mut reader = csv::ReaderBuilder::new()
+        .trim(csv::Trim::All)
+        .from_reader(text.as_bytes());
+    let header: Vec<String> = match reader.headers() {
+        Ok(h) if !h.is_empty() => h.iter().map(str::to_owned).collect(),
+        Ok(_) => return Err(bad(1, "no header".into())),
+        Err(e) => return Err(bad(1, e.to_string())),
     };
     let mut rows = Vec::new();
-    for (i, line) in lines {
-        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-        if fields.len() != header.len() {
-            return Err(bad(
-                i + 1,
-                format!("{} fields, the header has {}", fields.len(), header.len()),
-            ));
-        }
-        let row = fields
+    for record in reader.records() {
+        let record = record.map_err(|e| {
+            let line = e.position().map_or(0, csv::Position::line);
+            match e.kind() {
+                csv::ErrorKind::UnequalLengths { len, .. } => bad(
+                    line,
+                    format!("{len} fields, the header has {}", header.len()),
+                ),
+                _ => bad(line, e.to_string()),
+            }
+        })?;
+        let line = record.position().map_or(0, csv::Position::line);
+        let row = record
             .iter()
             .zip(&header)
-            .map(|(f, h)| match *f {
+            .map(|(f, h)| match f {
                 "" => Ok(None),
                 "true" => Ok(Some(1.0)),
                 "false" => Ok(Some(0.0)),
                 text => text
                     .parse::<f64>()
                     .map(Some)
-                    .map_err(|e| bad(i + 1, format!("column `{h}`: cannot parse {text:?}: {e}"))),
+                    .map_err(|e| bad(line, format!("column `{h}`: cannot parse {text:?}: {e}"))),
             })
             .collect::<Result<Vec<_>>>()?;
         rows.push(row);
@@ -255,7 +268,7 @@ fn read_optional(path: &Path) -> Result<Option<String>> {
     match std::fs::read_to_string(path) {
         Ok(t) => Ok(Some(t)),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(None),
-        Err(e) => Err(AgentError::io(path, e)),
+        Err(e) => Err(Error::io(path, "read", e)),
     }
 }
 
@@ -344,10 +357,7 @@ impl RunRecord {
     /// Reads a record file, refusing another format or a newer version by name.
     pub fn read(path: &Path) -> Result<Self> {
         let value: serde_json::Value = read_json(path)?;
-        let bad = |reason: String| AgentError::RunFolder {
-            path: path.to_owned(),
-            reason,
-        };
+        let bad = |reason: String| Error::malformed(path, reason);
         match value.get("format").and_then(|f| f.as_str()) {
             Some(RECORD_FORMAT) => {}
             other => {
@@ -374,24 +384,28 @@ impl RunRecord {
 
     /// Writes `record.json` into `dir` atomically.
     pub fn write(&self, dir: &Path) -> Result<()> {
-        std::fs::create_dir_all(dir).map_err(|e| AgentError::io(dir, e))?;
+        std::fs::create_dir_all(dir).map_err(|e| Error::io(dir, "create folder", e))?;
         write_atomic(&dir.join(RECORD_FILE), self.to_json().as_bytes())
+    }
+
+    /// The run's key, its profile labelled with the record's variant: how reports and trees keep variants apart.
+    pub fn key(&self) -> RunKey {
+        RunKey::new(
+            self.profile_label(),
+            &self.info.task,
+            &self.info.algo,
+            self.info.seed,
+        )
     }
 
     /// Where this record lives in a records tree: `<root>/<profile>[@<variant>]/<task>/<algo>/seed-<n>/`.
     pub fn tree_dir(&self, root: &Path) -> std::path::PathBuf {
-        root.join(self.profile_label())
-            .join(&self.info.task)
-            .join(&self.info.algo)
-            .join(format!("seed-{}", self.info.seed))
+        self.key().dir(root)
     }
 
-    /// The profile, with `@<variant>` when the record has one: how reports and trees keep variants apart.
+    /// The profile, with `@<variant>` when the record has one.
     pub fn profile_label(&self) -> String {
-        match &self.variant {
-            Some(v) => format!("{}@{v}", self.info.profile),
-            None => self.info.profile.clone(),
-        }
+        profile_label(&self.info.profile, self.variant.as_deref())
     }
 
     /// The first part in which two records of the same run disagree, or `None`.
@@ -557,6 +571,30 @@ mod tests {
             err.contains("m.csv") && err.contains("line 2") && err.contains("`b`"),
             "{err}"
         );
+    }
+
+    /// The `csv` reader keeps the hand-written one's rules: empty lines are skipped, cells are trimmed, `true`/`false`
+    /// are 1/0, an empty cell is missing; a row of another width is refused with its line (values written by hand).
+    #[test]
+    fn logs_read_through_the_csv_crate() {
+        let text = "episode, return ,terminated\n\n0,1.5,true\n1, -2 ,false\n2,,true\n";
+        let s = bin_episodes(Path::new("e.csv"), text).unwrap();
+        assert_eq!(s.rows, 3);
+        assert_eq!(s.columns["return"].mean, [Some(1.5), Some(-2.0), None]);
+        assert_eq!(s.columns["terminated"].summary.mean, 2.0 / 3.0);
+        let err = bin_episodes(Path::new("e.csv"), "return,length\n1,2\n3\n")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("e.csv")
+                && err.contains("line 3")
+                && err.contains("1 fields, the header has 2"),
+            "{err}"
+        );
+        let empty = bin_episodes(Path::new("e.csv"), "")
+            .unwrap_err()
+            .to_string();
+        assert!(empty.contains("no header"), "{empty}");
     }
 
     #[test]

@@ -10,7 +10,7 @@ use std::fs::{File, OpenOptions, TryLockError};
 use std::io::{Read, Seek, Write};
 use std::path::{Path, PathBuf};
 
-use crate::error::{AgentError, Result};
+use crate::error::{Error, Result};
 
 /// The lock file's name inside a run folder.
 pub const LOCK_FILE: &str = "run.lock";
@@ -24,7 +24,7 @@ pub struct RunLock {
 }
 
 impl RunLock {
-    /// Takes the lock of `dir` (which must exist) or fails at once with [`AgentError::RunLocked`] naming the holder.
+    /// Takes the lock of `dir` (which must exist) or fails at once with [`Error::Locked`] naming the holder.
     pub fn acquire(dir: &Path) -> Result<RunLock> {
         let path = dir.join(LOCK_FILE);
         let mut file = OpenOptions::new()
@@ -33,7 +33,7 @@ impl RunLock {
             .create(true)
             .truncate(false)
             .open(&path)
-            .map_err(|e| AgentError::io(&path, e))?;
+            .map_err(|e| Error::io(&path, "open", e))?;
         match file.try_lock() {
             Ok(()) => {}
             Err(TryLockError::WouldBlock) => {
@@ -41,7 +41,7 @@ impl RunLock {
                 // The holder may be between truncating and writing its line: then it is unknown, not an error.
                 let _ = file.read_to_string(&mut holder);
                 let holder = holder.trim();
-                return Err(AgentError::RunLocked {
+                return Err(Error::Locked {
                     dir: dir.to_owned(),
                     holder: if holder.is_empty() {
                         "an unknown process (its lock file is still being written)".to_owned()
@@ -50,7 +50,7 @@ impl RunLock {
                     },
                 });
             }
-            Err(TryLockError::Error(e)) => return Err(AgentError::io(&path, e)),
+            Err(TryLockError::Error(e)) => return Err(Error::io(&path, "lock", e)),
         }
         let line = format!(
             "pid {} on host {}, started {}\n",
@@ -63,7 +63,7 @@ impl RunLock {
             file.rewind()?;
             file.write_all(line.as_bytes())
         })()
-        .map_err(|e| AgentError::io(&path, e))?;
+        .map_err(|e| Error::io(&path, "write the holder", e))?;
         Ok(RunLock { _file: file, path })
     }
 
@@ -112,13 +112,13 @@ mod tests {
 
     #[test]
     fn a_second_holder_is_refused_by_name_and_the_lock_ends_with_its_owner() {
-        let dir = std::env::temp_dir().join(format!("agents-lock-{}", std::process::id()));
+        let dir = std::env::temp_dir().join(format!("runs-lock-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
         let first = RunLock::acquire(&dir).unwrap();
         let e = RunLock::acquire(&dir).unwrap_err();
         let pid = format!("pid {}", std::process::id());
         assert!(
-            matches!(&e, AgentError::RunLocked { holder, .. } if holder.contains(&pid) && holder.contains("UTC")),
+            matches!(&e, Error::Locked { holder, .. } if holder.contains(&pid) && holder.contains("UTC")),
             "{e}"
         );
         drop(first);
