@@ -15,11 +15,10 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use clap::Parser;
-use plotters::style::RGBColor;
 
-use crate::report::figures::{self, BandPlot, BandSeries};
-use crate::report::load::{self, Run};
-use crate::report::{curves, health, published};
+use ::report::figures::{self, BandPlot, BandSeries, RGBColor};
+use ::report::load::{self, Run};
+use ::report::{curves, health, paper};
 
 /// One reading of the paper: a profile, optionally as a named `reproduce --variant` with `--set` overrides.
 #[derive(Debug, Clone, Copy)]
@@ -432,8 +431,8 @@ pub fn markdown(rows: &[Row]) -> String {
                 md,
                 "\n## {} — {}\n\n| variant | seeds | mean action | sampled actions | training, last 10 % | mean KL | max KL | \
                  updates with KL > 1 | final σ |\n|---|---|---|---|---|---|---|---|---|\n",
-                published::task_label(&row.task),
-                published::algo_label(&row.algo)
+                paper::task_label(&row.task),
+                paper::algo_label(&row.algo)
             );
         }
         let variant = VARIANTS.iter().find(|v| v.label == row.variant);
@@ -555,8 +554,8 @@ fn summarise(
             let plot = BandPlot {
                 title: format!(
                     "{} {}: moving mean of {} episodes, ± std over seeds",
-                    published::task_label(task),
-                    published::algo_label(algo),
+                    paper::task_label(task),
+                    paper::algo_label(algo),
                     args.smooth_episodes
                 ),
                 x_label: "episode".into(),
@@ -674,7 +673,7 @@ mod tests {
 
     /// A finished run with `episodes` training returns 0, 1, 2, … and one update row per episode.
     fn fake_run(label: &str, seed: u64, det: f64, stoch: f64, episodes: usize) -> Run {
-        use crate::report::load::{EvalResult, RunKey, Series};
+        use ::report::load::{EvalResult, RunKey, Series};
         let eval = |deterministic: bool, mean: f64| EvalResult {
             episodes: 100,
             deterministic,

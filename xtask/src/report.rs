@@ -1,47 +1,15 @@
-//! `cargo xtask report`: the paper's Table 3 and Figures 2–5 from any set of run folders, with the
-//! published values beside ours, statistics over seeds and a verdict per claim.
+//! `cargo xtask report`: the command line of the `report` crate (argument parsing, then [`::report::generate`] or
+//! [`::report::write_figures_only`]); what the report holds and how it is computed is documented there.
 //!
 //! ```text
 //! cargo xtask report --results results [--results more-results ...] [--out DIR] [--profile NAME] [--formats png]
 //! cargo xtask report --figures-only --out DIR      # Figures 2 and 3 only: no runs needed
 //! ```
-//!
-//! Inputs are the run folders of the run-folder contract (`<profile>/<task>/<algo>/seed-<n>/` with
-//! `run.json`, `config.toml`, `metrics.csv`, `episodes.csv`, `eval.json`) and run records
-//! (`record.json`, alone or in a run folder), found anywhere under the `--results` roots and merged;
-//! the same run in two places is an error naming both unless the files are identical or the records
-//! agree. Every table and figure comes from what a record holds (raw logs are binned as a record
-//! bins them), so a report from records equals the report from the raw folders. Outputs, per
-//! profile, into `--out` (default `results/<profile>/report/`): `table3.md/.csv`, `stats.md/.csv`,
-//! `verdicts.md`, `answer.md/.csv`, `eval_modes.md`, `health.md`, `report.md`, and the figures
-//! `fig2_kl_<a-d>`, `fig3_dkl_<a-d>`, `fig4_<task>`, `fig5_<task>`, `fig_performance_profiles` as PNG
-//! and SVG, or PNG alone with `--formats png` (see [`figures`] for how text is rendered without system fonts).
-//!
-//! Modules: [`load`] reads folders, [`stats`] is the statistics (t distribution, Welch, IQM,
-//! bootstrap), [`published`] the paper's numbers, [`table`] Table 3, [`significance`] stats.md,
-//! [`verdicts`] the claims, [`answer`] the answer page's statistics, [`health`] run health and both
-//! evaluation modes, [`kl_figures`] Figures 2–3, [`curves`] Figures 4–5.
 
-pub mod answer;
-pub mod curves;
-pub mod figures;
-pub mod health;
-pub mod kl_figures;
-pub mod load;
-pub mod published;
-pub mod significance;
-pub mod stats;
-pub mod table;
-pub mod verdicts;
+use std::path::PathBuf;
 
-use std::collections::{BTreeMap, BTreeSet};
-use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
-
-use anyhow::Context;
-
-use figures::write_text;
-use load::Run;
+use ::report::figures::{self, Formats};
+use ::report::{Options, Written};
 
 /// Arguments of `cargo xtask report`.
 #[derive(Debug, Clone, clap::Args)]
@@ -74,36 +42,32 @@ pub struct Args {
     #[arg(long, default_value_t = 0)]
     pub bootstrap_seed: u64,
     /// Figure files: `png-svg` (both) or `png` (what `docs/results/` commits; the reports then link no SVG).
-    #[arg(long, value_enum, default_value_t = figures::Formats::PngSvg)]
-    pub formats: figures::Formats,
+    #[arg(
+        long,
+        default_value_t = Formats::PngSvg,
+        value_parser = clap::builder::TypedValueParser::try_map(
+            clap::builder::PossibleValuesParser::new(Formats::NAMES),
+            |s| s.parse::<Formats>(),
+        ),
+    )]
+    pub formats: Formats,
 }
 
-impl Default for Args {
-    fn default() -> Self {
-        Self {
-            results: Vec::new(),
-            out: None,
-            profile: None,
-            figures_only: false,
-            grid: 200,
-            smooth_episodes: 100,
-            smooth_updates: 50,
-            resamples: 10_000,
-            bootstrap_seed: 0,
-            formats: figures::Formats::PngSvg,
+impl Args {
+    /// The report's options these arguments ask for.
+    pub fn options(&self) -> Options {
+        Options {
+            results: self.results.clone(),
+            out: self.out.clone(),
+            profile: self.profile.clone(),
+            grid: self.grid,
+            smooth_episodes: self.smooth_episodes,
+            smooth_updates: self.smooth_updates,
+            resamples: self.resamples,
+            bootstrap_seed: self.bootstrap_seed,
+            formats: self.formats,
         }
     }
-}
-
-/// What one profile's report wrote.
-#[derive(Debug, Clone)]
-pub struct Written {
-    /// The profile.
-    pub profile: String,
-    /// The output folder.
-    pub out: PathBuf,
-    /// Every file written.
-    pub files: Vec<PathBuf>,
 }
 
 /// Runs the task from the command line.
@@ -113,419 +77,66 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             .out
             .clone()
             .unwrap_or_else(|| PathBuf::from("results/figures"));
-        let figs = kl_figures::write_kl_figures(&out, args.grid, args.formats)?;
-        let summary = out.join("kl_maxima.md");
-        write_text(
-            &summary,
-            &format!("# Figures 2 and 3: maxima\n\n{}", figs.markdown),
-        )?;
+        let written = ::report::write_figures_only(&out, args.grid, args.formats)?;
         println!(
             "wrote {} figure files and {} into {}",
-            figs.files
+            written
+                .figures
+                .files
                 .iter()
                 .flatten()
                 .flat_map(figures::Saved::paths)
                 .count(),
-            summary.display(),
+            written.summary.display(),
             out.display()
         );
-        print!("{}", figs.markdown);
+        print!("{}", written.figures.markdown);
         return Ok(());
     }
-    for written in generate(args)? {
+    for Written {
+        profile,
+        out,
+        files,
+    } in ::report::generate(&args.options())?
+    {
         println!(
-            "profile `{}`: {} files in {} (start with report.md)",
-            written.profile,
-            written.files.len(),
-            written.out.display()
+            "profile `{profile}`: {} files in {} (start with report.md)",
+            files.len(),
+            out.display()
         );
     }
     Ok(())
 }
 
-/// Reads the runs and writes one report per profile; the library entry point used by the tests.
-pub fn generate(args: &Args) -> anyhow::Result<Vec<Written>> {
-    let roots = if args.results.is_empty() {
-        vec![PathBuf::from("results")]
-    } else {
-        args.results.clone()
-    };
-    let runs = load::load_runs(&roots)?;
-    let mut profiles: BTreeSet<String> = runs.keys().map(|k| k.profile.clone()).collect();
-    if let Some(wanted) = &args.profile {
-        anyhow::ensure!(
-            profiles.contains(wanted),
-            "no runs of profile `{wanted}` under {} (profiles found: {})",
-            display_paths(&roots),
-            join_or_none(profiles.iter())
-        );
-        profiles = BTreeSet::from([wanted.clone()]);
-    }
-    anyhow::ensure!(
-        !profiles.is_empty(),
-        "no run folders under {}",
-        display_paths(&roots)
-    );
-    let several = profiles.len() > 1;
-    let mut written = Vec::new();
-    for profile in profiles {
-        let out = match &args.out {
-            Some(out) if several => out.join(&profile),
-            Some(out) => out.clone(),
-            None => PathBuf::from("results").join(&profile).join("report"),
-        };
-        let selected: Vec<&Run> = runs.values().filter(|r| r.key.profile == profile).collect();
-        written.push(write_profile(&profile, &selected, &out, args)?);
-    }
-    Ok(written)
-}
-
-fn display_paths(paths: &[PathBuf]) -> String {
-    paths
-        .iter()
-        .map(|p| p.display().to_string())
-        .collect::<Vec<_>>()
-        .join(", ")
-}
-
-fn join_or_none<'a>(items: impl Iterator<Item = &'a String>) -> String {
-    let v: Vec<&str> = items.map(String::as_str).collect();
-    if v.is_empty() {
-        "none".into()
-    } else {
-        v.join(", ")
-    }
-}
-
-fn write_profile(profile: &str, runs: &[&Run], out: &Path, args: &Args) -> anyhow::Result<Written> {
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
-    let mut files = Vec::new();
-    let mut put = |name: &str, text: &str| -> anyhow::Result<()> {
-        let path = out.join(name);
-        write_text(&path, text)?;
-        files.push(path);
-        Ok(())
-    };
-
-    let cells = table::Cells::from_runs(runs.iter().copied());
-    put("table3.md", &table::markdown(profile, &cells))?;
-    put("table3.csv", &table::csv(profile, &cells))?;
-
-    let bootstrap = stats::Bootstrap::new(args.resamples, 0.95, args.bootstrap_seed)?;
-    let (stats_md, stats_csv) = significance::write(profile, &cells, &bootstrap);
-    put("stats.md", &stats_md)?;
-    put("stats.csv", &stats_csv)?;
-
-    let fig4 = curves::write_fig4(out, &cells.tasks, runs, args.smooth_updates, args.formats)?;
-    let shares: Vec<curves::ShareSummary> = fig4.iter().map(|(s, _)| s.clone()).collect();
-    let claims = verdicts::claims(&cells, &shares);
-    let verdicts_md = verdicts::markdown(profile, &claims);
-    put("verdicts.md", &verdicts_md)?;
-
-    let answer = answer::write(profile, out, &cells, &bootstrap, args.formats)?;
-    put("answer.md", &answer.markdown)?;
-    put("answer.csv", &answer.csv)?;
-    let health_md = health::markdown(profile, runs);
-    let flags: Vec<Vec<health::Flag>> = runs
-        .iter()
-        .filter(|r| r.binned.metrics.is_some())
-        .map(|r| health::flags(r))
-        .collect();
-    let flagged = health::flag_summary(flags.iter().map(Vec::as_slice));
-    put("health.md", &health_md)?;
-    put("eval_modes.md", &health::eval_modes(profile, &cells, runs))?;
-
-    let fig5 = curves::write_fig5(out, &cells.tasks, runs, args.smooth_episodes, args.formats)?;
-    let kl = kl_figures::write_kl_figures(out, args.grid, args.formats)?;
-
-    let report = report_markdown(
-        profile,
-        runs,
-        out,
-        args,
-        &cells,
-        &fig4,
-        &fig5,
-        &kl,
-        &verdicts_md,
-    );
-    let report = report.replacen(
-        "## Where and how the runs were made",
-        &format!(
-            "Beyond the paper: [the answer page's statistics](answer.md) (normalised aggregate, probability of \
-             improvement, performance profiles), [both evaluation modes](eval_modes.md), [run health](health.md) \
-             ({flagged}; health.md names every run and its flags).\n\n## Where and how the runs were made"
-        ),
-        1,
-    );
-    put("report.md", &report)?;
-    let figures = answer
-        .figure
-        .iter()
-        .chain(fig4.iter().map(|(_, f)| f))
-        .chain(fig5.iter().map(|f| &f.files))
-        .chain(kl.files.iter().flatten());
-    files.extend(figures.flat_map(|f| f.paths()).cloned());
-    Ok(Written {
-        profile: profile.to_string(),
-        out: out.to_path_buf(),
-        files,
-    })
-}
-
-/// Distinct values with the number of runs holding each, compactly.
-fn distinct<'a>(values: impl Iterator<Item = &'a str>) -> String {
-    let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
-    for v in values {
-        *counts.entry(v).or_default() += 1;
-    }
-    let shown: Vec<String> = counts
-        .iter()
-        .take(8)
-        .map(|(v, n)| format!("`{v}` ({n})"))
-        .collect();
-    if counts.len() > 8 {
-        format!("{} … {} distinct values", shown.join(", "), counts.len())
-    } else {
-        shown.join(", ")
-    }
-}
-
-#[allow(clippy::too_many_arguments)]
-fn report_markdown(
-    profile: &str,
-    runs: &[&Run],
-    out: &Path,
-    args: &Args,
-    cells: &table::Cells,
-    fig4: &[(curves::ShareSummary, figures::Saved)],
-    fig5: &[curves::Fig5],
-    kl: &kl_figures::KlFigures,
-    verdicts_md: &str,
-) -> String {
-    let mut md = String::new();
-    let finished = runs.iter().filter(|r| r.is_finished()).count();
-    let _ = writeln!(md, "# PPO-CIM reproduction report — profile `{profile}`\n");
-    let _ = writeln!(
-        md,
-        "{} runs read ({finished} finished, {} unfinished) over {} task(s) and {} algorithm(s). \
-         Details: [Table 3](table3.md) ([csv](table3.csv)), [statistics](stats.md) ([csv](stats.csv)), \
-         [verdicts](verdicts.md).\n",
-        runs.len(),
-        runs.len() - finished,
-        cells.tasks.len(),
-        runs.iter()
-            .map(|r| r.key.algo.as_str())
-            .collect::<BTreeSet<_>>()
-            .len()
-    );
-
-    let _ = writeln!(md, "## Where and how the runs were made\n");
-    let infos: Vec<&load::RunInfo> = runs.iter().filter_map(|r| r.info.as_ref()).collect();
-    let mujoco = distinct(infos.iter().filter_map(|i| i.mujoco_version.as_deref()));
-    let machines = distinct(infos.iter().filter_map(|i| i.machine.as_deref()));
-    let mut walls: Vec<f64> = infos.iter().filter_map(|i| i.wall_time_s).collect();
-    walls.sort_by(f64::total_cmp);
-    let steps: u64 = infos.iter().filter_map(|i| i.env_steps).sum();
-    let _ = writeln!(
-        md,
-        "- MuJoCo version: {}",
-        if mujoco.is_empty() {
-            "not recorded".into()
-        } else {
-            mujoco
-        }
-    );
-    let _ = writeln!(
-        md,
-        "- Machine: {}",
-        if machines.is_empty() {
-            "not recorded".into()
-        } else {
-            machines
-        }
-    );
-    // The commit that trained each run, so that a reader can tell which code a report's numbers come from; runs read
-    // from raw folders without a record do not name it.
-    let _ = writeln!(
-        md,
-        "- Code (the commit that trained each run, from its record): {}",
-        distinct(
-            runs.iter()
-                .map(|r| r.code_version.as_deref().unwrap_or("not recorded"))
-        )
-    );
-    if walls.is_empty() {
-        let _ = writeln!(md, "- Wall time: not recorded");
-    } else {
-        let total: f64 = walls.iter().sum();
-        let _ = writeln!(
-            md,
-            "- Wall time: {:.1} h in total over {} runs (per run: min {:.0} s, median {:.0} s, max {:.0} s)",
-            total / 3600.0,
-            walls.len(),
-            walls[0],
-            walls[walls.len() / 2],
-            walls[walls.len() - 1]
-        );
-    }
-    let cpus: Vec<f64> = infos.iter().filter_map(|i| i.cpu_time_s).collect();
-    if cpus.is_empty() {
-        let _ = writeln!(md, "- CPU time: not recorded");
-    } else {
-        // Runs from before the CPU time was kept (or resumed from such a checkpoint) have none: say how many count.
-        let _ = writeln!(
-            md,
-            "- CPU time (each run's training thread, resumes included): {:.1} h in total over {} of {} runs",
-            cpus.iter().sum::<f64>() / 3600.0,
-            cpus.len(),
-            infos.len()
-        );
-    }
-    let _ = writeln!(md, "- Environment steps: {steps} in total\n");
-
-    let _ = writeln!(
-        md,
-        "### Hyperparameters (config.toml, distinct values with run counts)\n"
-    );
-    let mut keys: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
-    for run in runs {
-        for (k, v) in &run.config {
-            keys.entry(k.as_str()).or_default().push(v.as_str());
-        }
-    }
-    if keys.is_empty() {
-        let _ = writeln!(md, "No config.toml found.\n");
-    } else {
-        let _ = writeln!(md, "| Key | Values |\n|---|---|");
-        for (k, values) in &keys {
-            let _ = writeln!(
-                md,
-                "| `{k}` | {} |",
-                distinct(values.iter().copied()).replace('|', "\\|")
-            );
-        }
-        let without = runs.iter().filter(|r| r.config.is_empty()).count();
-        if without > 0 {
-            let _ = writeln!(
-                md,
-                "\n{without} run(s) have no config.toml (baselines have none by contract)."
-            );
-        }
-        md.push('\n');
-    }
-
-    let unfinished: Vec<String> = runs
-        .iter()
-        .filter(|r| !r.is_finished())
-        .map(|r| format!("`{}` ({})", r.key, r.dir.display()))
-        .collect();
-    if !unfinished.is_empty() {
-        let _ = writeln!(
-            md,
-            "### Unfinished runs\n\nNo eval.json: not used in Table 3, statistics or verdicts; their \
-             training curves are drawn in Figure 5 and their metrics in Figure 4.\n\n- {}\n",
-            unfinished.join("\n- ")
-        );
-    }
-
-    let _ = writeln!(md, "## Verdicts\n");
-    // The verdict lines without verdicts.md's own heading.
-    let _ = writeln!(
-        md,
-        "{}",
-        verdicts_md.lines().skip(2).collect::<Vec<_>>().join("\n")
-    );
-
-    let _ = writeln!(
-        md,
-        "## Figures 2 and 3: KL and ΔD_KL between 1-D Gaussians\n"
-    );
-    let _ = writeln!(md, "{}", kl.markdown);
-    for (grid, [kl_saved, delta_saved]) in kl.grids.iter().zip(&kl.files) {
-        let l = grid.panel.letter;
-        let _ = writeln!(
-            md,
-            "- ({l}): {} — {}; {} — {}",
-            kl_saved.links(out, &format!("fig2_kl_{l}.png")),
-            grid.kl_figure().scale.describe(),
-            delta_saved.links(out, &format!("fig3_dkl_{l}.png")),
-            grid.delta_figure().scale.describe()
-        );
-    }
-    md.push('\n');
-
-    let _ = writeln!(md, "## Figure 4: share of ΔD_KL during PPO-KL training\n");
-    if fig4.is_empty() {
-        let _ = writeln!(md, "No PPO-KL metrics.csv found.\n");
-    } else {
-        let _ = writeln!(
-            md,
-            "|ΔD_KL| / (|surrogate| + |ΔD_KL|) per update, from metrics.csv (batch means), smoothed by a \
-             moving mean of {} updates per seed, then averaged over seeds. The table's shares are \
-             unsmoothed means over all updates.\n",
-            args.smooth_updates
-        );
-        let summaries: Vec<curves::ShareSummary> = fig4.iter().map(|(s, _)| s.clone()).collect();
-        let _ = writeln!(md, "{}", curves::share_table(&summaries));
-        for (s, files) in fig4 {
-            let _ = writeln!(
-                md,
-                "- {}: {}",
-                published::task_label(&s.task),
-                files.links(out, "png")
-            );
-        }
-        md.push('\n');
-    }
-
-    let _ = writeln!(md, "## Figure 5: learning curves\n");
-    if fig5.is_empty() {
-        let _ = writeln!(md, "No episodes.csv found.\n");
-    } else {
-        let _ = writeln!(
-            md,
-            "Episode return against episode (episodes.csv), each seed smoothed by a trailing moving mean \
-             of {} episodes, then mean ± std (population) over seeds; seeds aligned by episode index, \
-             each curve cut at its algorithm's shortest seed.\n",
-            args.smooth_episodes
-        );
-        for curves::Fig5 {
-            task,
-            files,
-            curves: summaries,
-        } in fig5
-        {
-            let notes: Vec<String> = summaries
-                .iter()
-                .map(|s| {
-                    let mut note =
-                        format!("{} {} seed(s), {} episodes", s.algo, s.seeds, s.episodes);
-                    if s.longest > s.episodes {
-                        let _ = write!(note, " (cut from {})", s.longest);
-                    }
-                    if s.unfinished > 0 {
-                        let _ = write!(note, ", {} unfinished run(s) included", s.unfinished);
-                    }
-                    note
-                })
-                .collect();
-            let _ = writeln!(
-                md,
-                "- {}: {} — {}",
-                published::task_label(task),
-                files.links(out, "png"),
-                notes.join("; ")
-            );
-        }
-        md.push('\n');
-    }
-    md
-}
-
 #[cfg(test)]
-mod e2e_tests;
-#[cfg(test)]
-mod pinned_tests;
-#[cfg(test)]
-mod records_tests;
+mod tests {
+    use super::*;
+
+    /// The report crate writes the paper's task and algorithm names and the baselines' as literals (it links neither
+    /// `envs` nor the agents' registry for them); they must be the registries' names, in the registries' order.
+    #[test]
+    fn the_reports_names_are_the_registries() {
+        assert_eq!(::report::paper::PAPER_TASKS, crate::grid::PAPER_TASKS);
+        assert_eq!(::report::paper::PAPER_ALGOS, crate::grid::PAPER_ALGOS);
+        assert_eq!(::report::BASELINES, crate::grid::BASELINES);
+    }
+
+    /// `--formats` takes each value's spelling and nothing else; the default is both formats.
+    #[test]
+    fn formats_parse_by_name() {
+        use clap::Parser;
+        #[derive(Debug, clap::Parser)]
+        struct Cli {
+            #[command(flatten)]
+            args: Args,
+        }
+        let parse = |argv: &[&str]| Cli::try_parse_from(argv).map(|c| c.args.formats);
+        assert_eq!(parse(&["x"]).unwrap(), Formats::PngSvg);
+        assert_eq!(parse(&["x", "--formats", "png"]).unwrap(), Formats::Png);
+        assert_eq!(
+            parse(&["x", "--formats", "png-svg"]).unwrap(),
+            Formats::PngSvg
+        );
+        assert!(parse(&["x", "--formats", "svg"]).is_err());
+    }
+}

@@ -238,13 +238,13 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             .collect();
         if !roots.is_empty() {
             let out = profile_root.join("report");
-            let report_args = crate::report::Args {
+            let report_args = ::report::Options {
                 results: roots,
                 out: Some(out.clone()),
                 profile: Some(plan.folder()),
-                ..crate::report::Args::default()
+                ..::report::Options::default()
             };
-            crate::report::generate(&report_args)
+            ::report::generate(&report_args)
                 .with_context(|| format!("building the report in {}", out.display()))?;
             println!("reproduce: report written to {}", out.display());
         }

@@ -13,17 +13,22 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use anyhow::{Context, anyhow};
 use plotters::coord::Shift;
 use plotters::prelude::*;
+/// The colour type of the figures' series (plotters'), so that a caller can colour its own [`BandSeries`].
+pub use plotters::style::RGBColor;
 
-/// Turns a plotters error (whose type depends on the backend) into an `anyhow` error.
-pub fn plot_err<E: std::fmt::Display>(e: E) -> anyhow::Error {
-    anyhow!("drawing failed: {e}")
+use agents::record::write_atomic;
+
+use crate::error::{DrawError, ReportError};
+
+/// Turns a plotters error (whose type depends on the backend) into a [`DrawError`].
+pub fn plot_err<E: std::fmt::Display>(e: E) -> DrawError {
+    DrawError::from_display(e)
 }
 
 /// Registers the embedded font once per process.
-pub fn ensure_font() -> anyhow::Result<()> {
+pub fn ensure_font() -> Result<(), ReportError> {
     static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
     REGISTERED
         .get_or_init(|| {
@@ -37,7 +42,7 @@ pub fn ensure_font() -> anyhow::Result<()> {
                 .map_err(|_| "the embedded DejaVu Sans bold font does not parse".to_string())
         })
         .clone()
-        .map_err(|e| anyhow!(e))
+        .map_err(ReportError::Font)
 }
 
 /// A figure that can be drawn on any plotters backend.
@@ -48,22 +53,64 @@ pub trait Figure {
     }
 
     /// Draws the whole figure on `root`.
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()>;
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError>;
 }
 
 /// Writes a text file through the workspace's one atomic write (temporary file, fsync, rename, fsync of the folder).
-pub fn write_text(path: &Path, text: &str) -> anyhow::Result<()> {
-    Ok(agents::record::write_atomic(path, text.as_bytes())?)
+pub fn write_text(path: &Path, text: &str) -> Result<(), ReportError> {
+    write_bytes(path, text.as_bytes())
 }
 
-/// Which files [`save`] writes for each figure (`cargo xtask report --formats`).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, clap::ValueEnum)]
+fn write_bytes(path: &Path, bytes: &[u8]) -> Result<(), ReportError> {
+    write_atomic(path, bytes).map_err(|e| ReportError::Write {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    })
+}
+
+/// Which files [`save`] writes for each figure (`cargo xtask report --formats`, spelt as [`Formats::NAMES`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub enum Formats {
     /// A PNG to read and an SVG to print.
     #[default]
     PngSvg,
     /// The PNG alone: what `docs/results/` commits, so that its reports link only files that are there.
     Png,
+}
+
+impl Formats {
+    /// The spelling of each value, as `--formats` takes it.
+    pub const NAMES: [&'static str; 2] = ["png-svg", "png"];
+
+    /// This value's spelling.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::PngSvg => Self::NAMES[0],
+            Self::Png => Self::NAMES[1],
+        }
+    }
+}
+
+impl std::fmt::Display for Formats {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// A `--formats` value that is none of [`Formats::NAMES`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("unknown figure formats `{0}` (expected one of: png-svg, png)")]
+pub struct UnknownFormats(pub String);
+
+impl std::str::FromStr for Formats {
+    type Err = UnknownFormats;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        [Self::PngSvg, Self::Png]
+            .into_iter()
+            .find(|f| f.name() == s)
+            .ok_or_else(|| UnknownFormats(s.to_string()))
+    }
 }
 
 /// The files one figure was saved to.
@@ -94,26 +141,42 @@ impl Saved {
 }
 
 /// Draws `figure` into `<stem>.png` and, with [`Formats::PngSvg`], `<stem>.svg`.
-pub fn save(figure: &impl Figure, stem: &Path, formats: Formats) -> anyhow::Result<Saved> {
+pub fn save(figure: &impl Figure, stem: &Path, formats: Formats) -> Result<Saved, ReportError> {
     ensure_font()?;
     let (w, h) = figure.size();
     let png = stem.with_extension("png");
+    let draw_failed = |path: &Path| {
+        let path = path.to_path_buf();
+        move |e: DrawError| ReportError::Draw {
+            path,
+            message: e.to_string(),
+        }
+    };
     // The bitmap backend picks its encoder from the extension, so the temporary name ends in .png.
     let png_tmp = stem.with_extension("partial.png");
     {
         let root = BitMapBackend::new(&png_tmp, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_err)?;
-        figure
-            .draw(&root)
-            .with_context(|| format!("drawing {}", png.display()))?;
-        root.present().map_err(plot_err)?;
+        root.fill(&WHITE)
+            .map_err(plot_err)
+            .map_err(draw_failed(&png))?;
+        figure.draw(&root).map_err(draw_failed(&png))?;
+        root.present()
+            .map_err(plot_err)
+            .map_err(draw_failed(&png))?;
     }
     // plotters only writes bitmaps to a path, so the drawn file is moved into place through the atomic write, which
     // also makes it durable; a crash leaves at most a stray `.partial.png`, never a truncated figure.
-    let png_bytes =
-        std::fs::read(&png_tmp).with_context(|| format!("reading {}", png_tmp.display()))?;
-    agents::record::write_atomic(&png, &png_bytes)?;
-    std::fs::remove_file(&png_tmp).with_context(|| format!("removing {}", png_tmp.display()))?;
+    let png_bytes = std::fs::read(&png_tmp).map_err(|source| ReportError::Io {
+        action: "reading",
+        path: png_tmp.clone(),
+        source,
+    })?;
+    write_bytes(&png, &png_bytes)?;
+    std::fs::remove_file(&png_tmp).map_err(|source| ReportError::Io {
+        action: "removing",
+        path: png_tmp.clone(),
+        source,
+    })?;
     if formats == Formats::Png {
         return Ok(Saved { png, svg: None });
     }
@@ -121,11 +184,13 @@ pub fn save(figure: &impl Figure, stem: &Path, formats: Formats) -> anyhow::Resu
     let mut text = String::new();
     {
         let root = SVGBackend::with_string(&mut text, (w, h)).into_drawing_area();
-        root.fill(&WHITE).map_err(plot_err)?;
-        figure
-            .draw(&root)
-            .with_context(|| format!("drawing {}", svg.display()))?;
-        root.present().map_err(plot_err)?;
+        root.fill(&WHITE)
+            .map_err(plot_err)
+            .map_err(draw_failed(&svg))?;
+        figure.draw(&root).map_err(draw_failed(&svg))?;
+        root.present()
+            .map_err(plot_err)
+            .map_err(draw_failed(&svg))?;
     }
     write_text(&svg, &text)?;
     Ok(Saved {
@@ -369,7 +434,7 @@ impl Figure for HeatMap {
         (820, 680)
     }
 
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
         let (main, bar) = root.split_horizontally(660);
         let mut chart = ChartBuilder::on(&main)
             .caption(&self.title, ("sans-serif", 22))
@@ -400,7 +465,7 @@ impl Figure for HeatMap {
         }
         let image =
             BitMapElement::with_owned_buffer((self.x_range.0, self.y_range.1), (w, h), buffer)
-                .ok_or_else(|| anyhow!("heat map buffer does not fit {w} × {h}"))?;
+                .ok_or_else(|| DrawError(format!("heat map buffer does not fit {w} × {h}")))?;
         chart
             .draw_series(std::iter::once(image))
             .map_err(plot_err)?;
@@ -512,7 +577,7 @@ fn padded_range(lo: f64, hi: f64) -> (f64, f64) {
 }
 
 impl Figure for BandPlot {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
         let all = self.series.iter().flat_map(|s| s.points.iter());
         let (mut x_lo, mut x_hi, mut y_lo, mut y_hi) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
         for &(x, m, s) in all {
@@ -598,7 +663,7 @@ pub struct SharePlot {
 }
 
 impl Figure for SharePlot {
-    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), DrawError> {
         let x_lo = self.points.first().map_or(0.0, |p| p.0);
         let x_hi = self.points.last().map_or(1.0, |p| p.0).max(x_lo + 1.0);
         let mut chart = ChartBuilder::on(root)

@@ -1,14 +1,22 @@
-//! What the paper prints: Table 3 (mean ± std of the test return over 100 episodes) and the tasks'
-//! action counts, both as printed (Table 1, with its swapped columns) and as they truly are.
+//! What the paper prints, in one place: its six tasks (Table 1's order), its five algorithms (Table 3's row order),
+//! Table 3 (mean ± std of the test return over 100 episodes) and the tasks' action counts, both as printed (Table 1,
+//! with its swapped columns) and as they truly are. The report's claims (`verdicts`) quote the paper's statements
+//! and test them against these numbers and the runs.
+//!
+//! The names are the run-folder names the workspace's registries give them (`envs::Task::MUJOCO`,
+//! `agents::config::Algo::TABLE3_ORDER`); the report does not link those crates for two lists, so xtask, which has
+//! both, checks in a test that they agree.
 
-/// The six MuJoCo tasks in the paper's order, as run-folder names.
-pub use crate::grid::PAPER_TASKS;
+/// The six MuJoCo tasks in the paper's order (its Table 1), as run-folder names.
+pub const PAPER_TASKS: [&str; 6] = [
+    "swimmer", "reacher", "hopper", "walker2d", "ant", "humanoid",
+];
 
-/// The five algorithms in the paper's Table 3 order, as run-folder names.
-pub use crate::grid::PAPER_ALGOS;
+/// The five algorithms in the paper's Table 3 row order, as run-folder names.
+pub const PAPER_ALGOS: [&str; 5] = ["ppo-kl", "ppo-clip", "ppo-cim", "ppo-cim-1", "ppo-cim-2"];
 
-/// Baselines that have only `run.json` and `eval.json`.
-pub use crate::grid::BASELINES as BASELINE_ALGOS;
+/// Baselines that have only `run.json` and `eval.json` (not the paper's; see [`crate::BASELINES`]).
+pub use crate::BASELINES as BASELINE_ALGOS;
 
 /// The three proposed variants.
 pub const CIM_ALGOS: [&str; 3] = ["ppo-cim", "ppo-cim-1", "ppo-cim-2"];

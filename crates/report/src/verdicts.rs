@@ -16,11 +16,11 @@
 
 use std::fmt::Write as _;
 
-use super::curves::ShareSummary;
-use super::published::{self, CIM_ALGOS, PAPER_ALGOS, PAPER_TASKS};
-use super::significance::{ALPHA, TestResult, compare_means, why_not};
-use super::stats;
-use super::table::Cells;
+use crate::curves::ShareSummary;
+use crate::paper::{self, CIM_ALGOS, PAPER_ALGOS, PAPER_TASKS};
+use crate::significance::{ALPHA, TestResult, compare_means, why_not};
+
+use crate::table::Cells;
 
 /// The outcome of one claim.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -191,13 +191,13 @@ fn claim_kl_trend(cells: &Cells) -> Claim {
         let gaps = gaps?;
         let actions: Vec<f64> = PAPER_TASKS
             .iter()
-            .map(|t| published::true_action_count(t).unwrap_or_default() as f64)
+            .map(|t| paper::true_action_count(t).unwrap_or_default() as f64)
             .collect();
         let rho = stats::spearman(&actions, &gaps)?;
         let p = stats::spearman_permutation_p(&actions, &gaps)?;
         Some((gaps, rho, p))
     };
-    let paper = evaluate(&|t, a| published::table3(t, a).map(|p| p.mean));
+    let paper = evaluate(&|t, a| paper::table3(t, a).map(|p| p.mean));
     let paper_text = paper.as_ref().map_or(String::new(), |(_, rho, p)| {
         format!(" The paper's own Table 3 gives ρ = {rho:.3}, p = {p:.3}.")
     });
@@ -220,7 +220,7 @@ fn claim_kl_trend(cells: &Cells) -> Claim {
     let p_lower = {
         let actions: Vec<f64> = PAPER_TASKS
             .iter()
-            .map(|t| published::true_action_count(t).unwrap_or_default() as f64)
+            .map(|t| paper::true_action_count(t).unwrap_or_default() as f64)
             .collect();
         let negated: Vec<f64> = shortfalls.iter().map(|s| -s).collect();
         stats::spearman_permutation_p(&actions, &negated).unwrap_or(1.0)
@@ -230,8 +230,8 @@ fn claim_kl_trend(cells: &Cells) -> Claim {
         .zip(&shortfalls)
         .map(|(t, s)| {
             let (true_count, printed) = (
-                published::true_action_count(t).unwrap_or_default(),
-                published::printed_action_count(t).unwrap_or_default(),
+                paper::true_action_count(t).unwrap_or_default(),
+                paper::printed_action_count(t).unwrap_or_default(),
             );
             let printed = if printed == true_count {
                 String::new()
@@ -359,7 +359,7 @@ fn claim_cim_beats_clip(cells: &Cells) -> Claim {
             }
             (above, total, below, Verdict::combine(outcomes))
         };
-    let (paper_above, paper_total, _, _) = count(&|t, a| published::table3(t, a).map(|p| p.mean));
+    let (paper_above, paper_total, _, _) = count(&|t, a| paper::table3(t, a).map(|p| p.mean));
     let paper_text = format!(
         "The paper's own Table 3 has {paper_above} of {paper_total} variant means above PPO-Clip's (Hopper's \
          and Reacher's PPO-CIM are below), so the claim holds there only for most, not all, variants."
@@ -623,7 +623,7 @@ mod tests {
                     None => vec![(0.0, 1.0)],
                 };
                 for (seed, (mean, std)) in specs.into_iter().enumerate() {
-                    runs.push(crate::report::load::finished_run(
+                    runs.push(crate::load::finished_run(
                         task,
                         algo,
                         seed as u64,

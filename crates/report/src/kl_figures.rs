@@ -11,10 +11,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use anyhow::Context;
 use divergence::{DiagGaussian, try_kl, try_kl_asymmetry};
 
-use super::figures::{self, ColourScale, HeatMap};
+use crate::error::ReportError;
+use crate::figures::{self, ColourScale, HeatMap};
 
 /// One panel of Figures 2 and 3.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -85,8 +85,10 @@ pub struct Extremum {
 
 impl PanelGrid {
     /// Computes the grid; `n ≥ 2`.
-    pub fn compute(panel: Panel, n: usize) -> anyhow::Result<Self> {
-        anyhow::ensure!(n >= 2, "grid resolution must be at least 2 × 2, got {n}");
+    pub fn compute(panel: Panel, n: usize) -> Result<Self, ReportError> {
+        if n < 2 {
+            return Err(ReportError::Grid(n));
+        }
         let (lo, hi) = panel.sigma;
         let sigmas: Vec<f64> = (0..n)
             // The last point is set exactly: lo + (hi − lo)·1 can round below hi.
@@ -101,13 +103,28 @@ impl PanelGrid {
         let mut kl = Vec::with_capacity(n * n);
         let mut delta = Vec::with_capacity(n * n);
         for &sigma2 in &sigmas {
-            let pi2 = DiagGaussian::new(vec![panel.mu2], vec![sigma2])
-                .with_context(|| format!("π2 = N({}, {sigma2}²)", panel.mu2))?;
+            let pi2 = DiagGaussian::new(vec![panel.mu2], vec![sigma2]).map_err(|source| {
+                ReportError::Gaussian {
+                    what: format!("π2 = N({}, {sigma2}²)", panel.mu2),
+                    source,
+                }
+            })?;
             for &sigma1 in &sigmas {
-                let pi1 = DiagGaussian::new(vec![panel.mu1], vec![sigma1])
-                    .with_context(|| format!("π1 = N({}, {sigma1}²)", panel.mu1))?;
-                kl.push(try_kl(&pi1, &pi2)?);
-                delta.push(try_kl_asymmetry(&pi1, &pi2)?);
+                let pi1 = DiagGaussian::new(vec![panel.mu1], vec![sigma1]).map_err(|source| {
+                    ReportError::Gaussian {
+                        what: format!("π1 = N({}, {sigma1}²)", panel.mu1),
+                        source,
+                    }
+                })?;
+                let pair = |source| ReportError::Gaussian {
+                    what: format!(
+                        "π1 = N({}, {sigma1}²) against π2 = N({}, {sigma2}²)",
+                        panel.mu1, panel.mu2
+                    ),
+                    source,
+                };
+                kl.push(try_kl(&pi1, &pi2).map_err(pair)?);
+                delta.push(try_kl_asymmetry(&pi1, &pi2).map_err(pair)?);
             }
         }
         Ok(Self {
@@ -250,8 +267,12 @@ pub fn write_kl_figures(
     out: &Path,
     n: usize,
     formats: figures::Formats,
-) -> anyhow::Result<KlFigures> {
-    std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
+) -> Result<KlFigures, ReportError> {
+    std::fs::create_dir_all(out).map_err(|source| ReportError::Io {
+        action: "creating",
+        path: out.to_path_buf(),
+        source,
+    })?;
     let mut grids = Vec::new();
     let mut files = Vec::new();
     for panel in PANELS {

@@ -1,15 +1,15 @@
-//! Numbers pinned against independent sources: all 60 values of the paper's Table 3 (from its LaTeX),
-//! a small fixture's stats.csv against SciPy, and the bootstrap's coverage and stratification.
+//! Numbers pinned against independent sources: all 60 values of the paper's Table 3 (from its LaTeX) and a small
+//! fixture's stats.csv against SciPy. (The bootstrap's coverage and stratification are the `stats` crate's tests.)
 
 use std::collections::BTreeMap;
 
-use super::load::Run;
-use super::published::{self, PAPER_ALGOS, PAPER_TASKS};
-use super::significance;
-use super::stats::{Bootstrap, iqm};
-use super::table::Cells;
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
+use report::load::Run;
+use report::paper::{self, PAPER_ALGOS, PAPER_TASKS};
+use report::significance;
+use report::table::Cells;
+use stats::Bootstrap;
+
+mod common;
 
 /// The body rows of Table 3 as printed in /work/shared/paper/ppo-cim.tex (lines 588–592), verbatim.
 const TABLE3_LATEX: &str = r"
@@ -42,7 +42,7 @@ fn all_60_table3_numbers_match_the_papers_latex() {
         let cells = parse_row(row);
         assert_eq!(cells.len(), PAPER_TASKS.len(), "{row}");
         for (task, (mean, std)) in PAPER_TASKS.iter().zip(cells) {
-            let ours = published::table3(task, algo).unwrap();
+            let ours = paper::table3(task, algo).unwrap();
             assert_eq!((ours.mean, ours.std), (mean, std), "{task}/{algo}");
             checked += 2;
         }
@@ -51,7 +51,7 @@ fn all_60_table3_numbers_match_the_papers_latex() {
 }
 
 fn run(task: &str, algo: &str, seed: u64, mean: f64) -> Run {
-    super::load::finished_run(task, algo, seed, mean, 1.0)
+    common::finished_run(task, algo, seed, mean, 1.0)
 }
 
 /// The fixture: per-seed mean returns (the same numbers are in the SciPy script quoted below).
@@ -192,61 +192,4 @@ fn stats_csv_numbers_match_scipy() {
         close(field(&rows, key, "estimate"), expected, 1e-12);
         assert_eq!(field(&rows, key, "n"), n);
     }
-}
-
-#[test]
-fn bootstrap_covers_the_true_iqm_at_its_level() {
-    // Samples of n = 40 from N(5, 2²), whose IQM (25 %-trimmed mean) is 5 by symmetry; 400 samples,
-    // each with a 1,000-resample interval. The percentile bootstrap of a trimmed mean is close to its
-    // nominal level at this n. The binomial SE of a coverage estimate over 400 samples is 1.1 points,
-    // so ±3 SE around 95 % is [91.7 %, 98.3 %]. Measured with these seeds: the 95 % interval covers
-    // 94.25 %; a 90 % one 88.25 % and a 99 % one 98.75 %, both outside the window, and an 80 % one
-    // 78 %. (Halving the tail wrongly, `tail = 1 − c`, turns 95 % into 90 % and fails here.)
-    // Deterministic: every generator is seeded.
-    let coverage = |confidence: f64| {
-        let mut rng = ChaCha8Rng::seed_from_u64(2024);
-        let normal = |rng: &mut ChaCha8Rng| {
-            // Box–Muller from two uniforms.
-            let (u, v): (f64, f64) = (rng.random_range(f64::EPSILON..1.0), rng.random());
-            (-2.0 * u.ln()).sqrt() * (std::f64::consts::TAU * v).cos()
-        };
-        let mut covered = 0;
-        for i in 0..400u64 {
-            let sample: Vec<f64> = (0..40).map(|_| 5.0 + 2.0 * normal(&mut rng)).collect();
-            let interval = Bootstrap::new(1000, confidence, i)
-                .unwrap()
-                .iqm_interval(&[&sample])
-                .unwrap();
-            covered += usize::from(interval.lower <= 5.0 && 5.0 <= interval.upper);
-        }
-        covered as f64 / 400.0
-    };
-    let at_95 = coverage(0.95);
-    assert!(
-        (0.917..=0.983).contains(&at_95),
-        "95 % interval covers {at_95}"
-    );
-    assert!(coverage(0.80) < 0.88, "an 80 % interval must cover less");
-}
-
-#[test]
-fn bootstrap_resamples_within_each_stratum() {
-    // Strata A = {0, 1, 2, 3} and B = {100, ..., 103}. A stratified resample always holds four draws
-    // of each, so its pooled IQM (the middle four of eight) is the top two A-draws and the bottom two
-    // B-draws: always within [(0 + 0 + 100 + 100)/4, (3 + 3 + 103 + 103)/4] = [50, 53]. Resampling
-    // the pooled eight instead would often draw five or more from one stratum, moving the IQM to ~2
-    // or ~101, far outside.
-    let a = [0.0, 1.0, 2.0, 3.0];
-    let b = [100.0, 101.0, 102.0, 103.0];
-    let interval = Bootstrap::new(5000, 0.99, 1)
-        .unwrap()
-        .iqm_interval(&[&a, &b])
-        .unwrap();
-    assert!(
-        50.0 <= interval.lower && interval.upper <= 53.0,
-        "{interval:?}"
-    );
-    let pooled: Vec<f64> = a.iter().chain(&b).copied().collect();
-    assert_eq!(interval.estimate, iqm(&pooled).unwrap());
-    assert_eq!(interval.estimate, 51.5);
 }

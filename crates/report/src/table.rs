@@ -9,9 +9,8 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 
-use super::load::Run;
-use super::published::{self, Published};
-use super::stats;
+use crate::load::Run;
+use crate::paper::{self, Published};
 
 /// The finished and unfinished runs of one (task, algorithm) cell.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -60,10 +59,8 @@ impl Cells {
     pub fn from_runs<'a>(runs: impl IntoIterator<Item = &'a Run>) -> Self {
         let mut map: BTreeMap<(String, String), Cell> = BTreeMap::new();
         let mut tasks = BTreeSet::new();
-        let mut algos: BTreeSet<String> = published::PAPER_ALGOS
-            .iter()
-            .map(|a| a.to_string())
-            .collect();
+        let mut algos: BTreeSet<String> =
+            paper::PAPER_ALGOS.iter().map(|a| a.to_string()).collect();
         for run in runs {
             tasks.insert(run.key.task.clone());
             algos.insert(run.key.algo.clone());
@@ -82,9 +79,9 @@ impl Cells {
             }
         }
         let mut tasks: Vec<String> = tasks.into_iter().collect();
-        tasks.sort_by_key(|t| published::task_order(t));
+        tasks.sort_by_key(|t| paper::task_order(t));
         let mut algos: Vec<String> = algos.into_iter().collect();
-        algos.sort_by_key(|a| published::algo_order(a));
+        algos.sort_by_key(|a| paper::algo_order(a));
         Self { tasks, algos, map }
     }
 
@@ -124,7 +121,7 @@ pub fn rows(cells: &Cells) -> Vec<Row> {
                 task: task.clone(),
                 algo: algo.clone(),
                 cell: cells.get(task, algo),
-                paper: published::table3(task, algo),
+                paper: paper::table3(task, algo),
             });
         }
     }
@@ -158,7 +155,7 @@ pub fn markdown(profile: &str, cells: &Cells) -> String {
          Unfinished runs (no `eval.json`) are counted but never used here.\n"
     );
     for task in &cells.tasks {
-        let _ = writeln!(md, "## {}\n", published::task_label(task));
+        let _ = writeln!(md, "## {}\n", paper::task_label(task));
         let _ = writeln!(
             md,
             "| Algorithm | Seeds | Ours: mean ± std | Paper: mean ± std | Δ mean | Δ std |"
@@ -166,7 +163,7 @@ pub fn markdown(profile: &str, cells: &Cells) -> String {
         let _ = writeln!(md, "|---|---|---|---|---|---|");
         for algo in &cells.algos {
             let cell = cells.get(task, algo);
-            let paper = published::table3(task, algo);
+            let paper = paper::table3(task, algo);
             let mut seeds = format!("{}", cell.n());
             if !cell.unfinished_seeds.is_empty() {
                 let _ = write!(seeds, " (+{} unfinished)", cell.unfinished_seeds.len());
@@ -190,7 +187,7 @@ pub fn markdown(profile: &str, cells: &Cells) -> String {
             let _ = writeln!(
                 md,
                 "| {} | {seeds} | {ours} | {paper_text} | {d_mean} | {d_std} |",
-                published::algo_label(algo)
+                paper::algo_label(algo)
             );
         }
         md.push('\n');

@@ -27,16 +27,14 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use rand::{Rng, SeedableRng};
-use rand_chacha::ChaCha8Rng;
-
-use super::figures::{self, BandPlot, BandSeries};
-use super::published;
-use super::stats::{self, Bootstrap, Interval};
-use super::table::Cells;
+use crate::error::ReportError;
+use crate::figures::{self, BandPlot, BandSeries};
+use crate::paper;
+use crate::table::Cells;
+use stats::{self, Bootstrap, Interval, performance_profile, probability_of_improvement_interval};
 
 /// The baselines, as `reproduce` names their folders.
-pub use crate::grid::BASELINES;
+pub use crate::BASELINES;
 /// The CIM variants compared against each reference.
 pub const CIM_ALGOS: [&str; 3] = ["ppo-cim", "ppo-cim-1", "ppo-cim-2"];
 /// The references of the probability of improvement.
@@ -69,7 +67,7 @@ pub struct BaselineScore {
 
 impl BaselineScore {
     /// The first finished seed of a baseline cell (baselines are evaluated once, with the first seed).
-    pub fn of(cell: &super::table::Cell) -> Option<Self> {
+    pub fn of(cell: &crate::table::Cell) -> Option<Self> {
         Some(Self {
             mean: *cell.seed_means.first()?,
             std: *cell.seed_stds.first()?,
@@ -113,94 +111,6 @@ impl Normaliser {
     }
 }
 
-/// `P(X > Y)` of one task: the share of pairs where x beats y, ties counting half.
-pub fn pair_probability(x: &[f64], y: &[f64]) -> Option<f64> {
-    if x.is_empty() || y.is_empty() {
-        return None;
-    }
-    let mut wins = 0.0;
-    for a in x {
-        for b in y {
-            wins += if a > b {
-                1.0
-            } else if a == b {
-                0.5
-            } else {
-                0.0
-            };
-        }
-    }
-    Some(wins / (x.len() * y.len()) as f64)
-}
-
-/// `P(X > Y)` averaged over tasks, each a pair `(x runs, y runs)`; tasks with an empty side are skipped.
-pub fn probability_of_improvement(tasks: &[(&[f64], &[f64])]) -> Option<f64> {
-    let per_task: Vec<f64> = tasks
-        .iter()
-        .filter_map(|(x, y)| pair_probability(x, y))
-        .collect();
-    stats::mean(&per_task)
-}
-
-/// [`probability_of_improvement`] with its stratified percentile-bootstrap interval (see the module docs).
-pub fn probability_of_improvement_interval(
-    tasks: &[(&[f64], &[f64])],
-    bootstrap: &Bootstrap,
-) -> Option<Interval> {
-    let tasks: Vec<(&[f64], &[f64])> = tasks
-        .iter()
-        .copied()
-        .filter(|(x, y)| !x.is_empty() && !y.is_empty())
-        .collect();
-    let estimate = probability_of_improvement(&tasks)?;
-    let mut rng = ChaCha8Rng::seed_from_u64(bootstrap.seed());
-    let mut statistics = Vec::with_capacity(bootstrap.resamples());
-    let (mut xs, mut ys): (Vec<Vec<f64>>, Vec<Vec<f64>>) = (Vec::new(), Vec::new());
-    for _ in 0..bootstrap.resamples() {
-        xs.clear();
-        ys.clear();
-        for (x, y) in &tasks {
-            xs.push(
-                (0..x.len())
-                    .map(|_| x[rng.random_range(0..x.len())])
-                    .collect(),
-            );
-            ys.push(
-                (0..y.len())
-                    .map(|_| y[rng.random_range(0..y.len())])
-                    .collect(),
-            );
-        }
-        let pairs: Vec<(&[f64], &[f64])> = xs
-            .iter()
-            .zip(&ys)
-            .map(|(x, y)| (x.as_slice(), y.as_slice()))
-            .collect();
-        statistics.push(probability_of_improvement(&pairs).unwrap_or_default());
-    }
-    statistics.sort_by(f64::total_cmp);
-    let tail = (1.0 - bootstrap.confidence()) / 2.0;
-    Some(Interval {
-        estimate,
-        lower: stats::quantile_sorted(&statistics, tail),
-        upper: stats::quantile_sorted(&statistics, 1.0 - tail),
-    })
-}
-
-/// The performance profile: at each τ, the mean over tasks of the share of runs with a normalised score above τ.
-pub fn performance_profile(per_task: &[&[f64]], taus: &[f64]) -> Vec<f64> {
-    let tasks: Vec<&[f64]> = per_task.iter().copied().filter(|t| !t.is_empty()).collect();
-    taus.iter()
-        .map(|tau| {
-            let shares: Vec<f64> = tasks
-                .iter()
-                .map(|t| t.iter().filter(|x| *x > tau).count() as f64 / t.len() as f64)
-                .collect();
-            stats::mean(&shares).unwrap_or_default()
-        })
-        .collect()
-}
-
 /// What the answer section wrote.
 #[derive(Debug, Clone)]
 pub struct Answer {
@@ -223,7 +133,7 @@ pub fn write(
     cells: &Cells,
     bootstrap: &Bootstrap,
     formats: figures::Formats,
-) -> anyhow::Result<Answer> {
+) -> Result<Answer, ReportError> {
     let mut md = format!(
         "# The answer page's statistics — profile `{profile}`\n\n\
          Scores are the Table-3 evaluation means of the finished runs (one per seed). Normalised: 0 = the worse, \
@@ -252,7 +162,7 @@ pub fn write(
         let _ = writeln!(
             md,
             "| {} | {} | {} | {text} |",
-            published::task_label(task),
+            paper::task_label(task),
             show(r),
             show(z)
         );
@@ -314,7 +224,7 @@ pub fn write(
         let _ = writeln!(
             md,
             "| {} | {} | {} | {:.3} | {iqm} |",
-            published::algo_label(algo),
+            paper::algo_label(algo),
             strata.len(),
             pooled.len(),
             stats::mean(&pooled).unwrap_or_default()
@@ -359,8 +269,8 @@ pub fn write(
             let _ = writeln!(
                 md,
                 "| {} | {} | {} | {cell} |",
-                published::algo_label(x),
-                published::algo_label(y),
+                paper::algo_label(x),
+                paper::algo_label(y),
                 refs.len()
             );
         }
@@ -385,7 +295,7 @@ pub fn write(
                 let strata: Vec<&[f64]> = per_task.iter().map(Vec::as_slice).collect();
                 let fractions = performance_profile(&strata, &taus);
                 BandSeries {
-                    name: published::algo_label(algo).to_string(),
+                    name: paper::algo_label(algo).to_string(),
                     colour: figures::algo_colour(algo),
                     points: taus
                         .iter()
@@ -422,41 +332,6 @@ pub fn write(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn probability_of_improvement_by_hand() {
-        // Task 1: x = {3, 1}, y = {2, 2}: pairs (3>2, 3>2, 1<2, 1<2) → 2/4 = 0.5.
-        // Task 2: x = {5}, y = {5, 4}: (tie ½, win 1) → 1.5/2 = 0.75. Mean over tasks: 0.625.
-        let t1 = ([3.0, 1.0], [2.0, 2.0]);
-        let t2 = ([5.0], [5.0, 4.0]);
-        assert_eq!(pair_probability(&t1.0, &t1.1), Some(0.5));
-        assert_eq!(pair_probability(&t2.0, &t2.1), Some(0.75));
-        let tasks: Vec<(&[f64], &[f64])> = vec![(&t1.0, &t1.1), (&t2.0, &t2.1), (&[], &[1.0])];
-        assert_eq!(probability_of_improvement(&tasks), Some(0.625));
-        // The interval contains the estimate and stays in [0, 1]; X always better ⇒ [1, 1].
-        let b = Bootstrap::new(2000, 0.95, 7).unwrap();
-        let i = probability_of_improvement_interval(&tasks, &b).unwrap();
-        assert_eq!(i.estimate, 0.625);
-        assert!(
-            0.0 <= i.lower && i.lower <= 0.625 && 0.625 <= i.upper && i.upper <= 1.0,
-            "{i:?}"
-        );
-        let sure: Vec<(&[f64], &[f64])> = vec![(&[9.0, 8.0], &[1.0, 2.0])];
-        let i = probability_of_improvement_interval(&sure, &b).unwrap();
-        assert_eq!((i.estimate, i.lower, i.upper), (1.0, 1.0, 1.0));
-        assert_eq!(probability_of_improvement_interval(&[(&[], &[])], &b), None);
-    }
-
-    #[test]
-    fn performance_profile_by_hand() {
-        // Task A: {0.2, 0.6, 1.0, 1.4}; task B: {0.5, 1.5}.
-        // τ = 0.5: A 3/4 (0.6, 1.0, 1.4), B 1/2 (1.5; 0.5 is not above) → 0.625.
-        // τ = 1.0: A 1/4, B 1/2 → 0.375. τ = −1: everything → 1. τ = 2: nothing → 0.
-        let a = [0.2, 0.6, 1.0, 1.4];
-        let b = [0.5, 1.5];
-        let p = performance_profile(&[&a, &b, &[]], &[0.5, 1.0, -1.0, 2.0]);
-        assert_eq!(p, [0.625, 0.375, 1.0, 0.0]);
-    }
 
     /// A baseline of `mean` with no spread over 100 episodes.
     fn exact(mean: f64) -> Option<BaselineScore> {

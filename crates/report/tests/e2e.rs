@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use super::{Args, generate, load};
+use report::{Options, generate, load};
 
 /// A fresh, empty temporary folder, removed on drop.
 struct TempDir(PathBuf);
@@ -122,7 +122,7 @@ fn synthetic_runs_give_every_output_and_the_hand_computed_table() {
     let twin = write_run(&copy.0, "hopper", "ppo-kl", 0, Some((200.0, 40.0)));
     assert!(twin.exists());
 
-    let args = Args {
+    let args = Options {
         results: vec![results.0.clone(), copy.0.clone()],
         out: Some(out.0.clone()),
         profile: None,
@@ -130,7 +130,7 @@ fn synthetic_runs_give_every_output_and_the_hand_computed_table() {
         smooth_episodes: 2,
         smooth_updates: 2,
         resamples: 500,
-        ..Args::default()
+        ..Options::default()
     };
     let written = generate(&args).unwrap();
     assert_eq!(written.len(), 1);

@@ -17,13 +17,13 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use super::figures::{self, BandPlot, BandSeries, SharePlot};
-use super::load::{Run, Series, Summary};
-use super::published;
-use super::stats;
+use crate::error::ReportError;
+use crate::figures::{self, BandPlot, BandSeries, SharePlot};
+use crate::load::{Run, Series, Summary};
+use crate::paper;
 
 /// At most this many points per drawn line (the rest is thinned evenly).
-const MAX_POINTS: usize = 2000;
+pub const MAX_POINTS: usize = 2000;
 
 /// One seed's binned column: `(x, bin mean)` per bin with a value, x the 1-based index of the bin's last row.
 fn bin_points(series: &Series, column: &str) -> Vec<(f64, f64)> {
@@ -88,7 +88,7 @@ pub struct Fig5 {
 /// The learning curve of a set of seeds: each seed's binned episode returns smoothed by a moving mean of `window`
 /// episodes, then the mean and population std over seeds per point, truncated to the shortest seed and thinned to
 /// at most [`MAX_POINTS`] points `(episode, mean, std)`. Figure 5 and the ablation's figures draw this.
-pub(crate) fn learning_band(seeds: &[&&Run], window: usize) -> Vec<(f64, f64, f64)> {
+pub fn learning_band(seeds: &[&&Run], window: usize) -> Vec<(f64, f64, f64)> {
     let per_seed: Vec<Vec<(f64, f64)>> = seeds
         .iter()
         .filter_map(|r| r.binned.episodes.as_ref())
@@ -125,7 +125,7 @@ pub fn write_fig5(
     runs: &[&Run],
     window: usize,
     formats: figures::Formats,
-) -> anyhow::Result<Vec<Fig5>> {
+) -> Result<Vec<Fig5>, ReportError> {
     let mut written = Vec::new();
     for task in tasks {
         let mut algos: Vec<&str> = runs
@@ -133,7 +133,7 @@ pub fn write_fig5(
             .filter(|r| &r.key.task == task && has_episodes(r))
             .map(|r| r.key.algo.as_str())
             .collect();
-        algos.sort_by_key(|a| published::algo_order(a));
+        algos.sort_by_key(|a| paper::algo_order(a));
         algos.dedup();
         if algos.is_empty() {
             continue;
@@ -156,7 +156,7 @@ pub fn write_fig5(
                 longest: seeds.iter().map(rows).max().unwrap_or(0),
             });
             series.push(BandSeries {
-                name: format!("{} (n = {})", published::algo_label(algo), seeds.len()),
+                name: format!("{} (n = {})", paper::algo_label(algo), seeds.len()),
                 colour: figures::algo_colour(algo),
                 points,
             });
@@ -164,7 +164,7 @@ pub fn write_fig5(
         let plot = BandPlot {
             title: format!(
                 "Fig. 5: {} — episode return, moving mean of {window} episodes, mean ± std over seeds",
-                published::task_label(task)
+                paper::task_label(task)
             ),
             x_label: "episode".into(),
             y_label: "episode return".into(),
@@ -197,7 +197,8 @@ pub struct ShareSummary {
     pub above_90: f64,
 }
 
-pub(crate) fn has_episodes(run: &Run) -> bool {
+/// Whether the run has any binned episode returns (a learning curve to draw).
+pub fn has_episodes(run: &Run) -> bool {
     run.binned.episodes.as_ref().is_some_and(|s| s.rows > 0)
 }
 
@@ -234,7 +235,7 @@ pub fn write_fig4(
     runs: &[&Run],
     window: usize,
     formats: figures::Formats,
-) -> anyhow::Result<Vec<(ShareSummary, figures::Saved)>> {
+) -> Result<Vec<(ShareSummary, figures::Saved)>, ReportError> {
     let mut written = Vec::new();
     for task in tasks {
         let per_seed: Vec<_> = runs
@@ -277,7 +278,7 @@ pub fn write_fig4(
         let plot = SharePlot {
             title: format!(
                 "Fig. 4: {} — PPO-KL, |ΔD_KL| vs |surrogate| (moving mean of {window} updates, {} seeds)",
-                published::task_label(task),
+                paper::task_label(task),
                 per_seed.len()
             ),
             x_label: "update".into(),
@@ -300,8 +301,8 @@ pub fn share_table(summaries: &[ShareSummary]) -> String {
         let _ = writeln!(
             md,
             "| {} | {} | {} | {} | {:.1} % | {:.1} % | {:.1} % |",
-            published::task_label(&s.task),
-            published::true_action_count(&s.task).map_or("?".into(), |n| n.to_string()),
+            paper::task_label(&s.task),
+            paper::true_action_count(&s.task).map_or("?".into(), |n| n.to_string()),
             s.seeds,
             s.updates,
             100.0 * s.mean_share,

@@ -2,9 +2,9 @@
 
 use std::fmt::Write as _;
 
-use super::published::{self, CIM_ALGOS};
-use super::stats::{self, Bootstrap, Interval, StatsError, Welch};
-use super::table::Cells;
+use crate::paper::{self, CIM_ALGOS};
+use crate::table::Cells;
+use stats::{self, Bootstrap, Interval, StatsError, Welch};
 
 /// Significance level of every test in the report.
 pub const ALPHA: f64 = 0.05;
@@ -42,8 +42,8 @@ fn cell_interval(
 
 /// Scores normalised per task so that 0 is the paper's PPO-KL and 1 the paper's PPO-Clip mean.
 fn normalised(cells: &Cells, task: &str, algo: &str) -> Option<Vec<f64>> {
-    let kl = published::table3(task, "ppo-kl")?.mean;
-    let clip = published::table3(task, "ppo-clip")?.mean;
+    let kl = paper::table3(task, "ppo-kl")?.mean;
+    let clip = paper::table3(task, "ppo-clip")?.mean;
     Some(
         cells
             .get(task, algo)
@@ -109,8 +109,8 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
             let _ = writeln!(
                 md,
                 "| {} | {} | {} | {estimate} | {ci} |",
-                published::task_label(task),
-                published::algo_label(algo),
+                paper::task_label(task),
+                paper::algo_label(algo),
                 cell.n()
             );
             let (lo, hi, note) = match &result {
@@ -131,7 +131,7 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
     let paper_tasks: Vec<&String> = cells
         .tasks
         .iter()
-        .filter(|t| published::table3(t, "ppo-kl").is_some())
+        .filter(|t| paper::table3(t, "ppo-kl").is_some())
         .collect();
     if !paper_tasks.is_empty() {
         let _ = writeln!(md, "## Aggregate IQM over the paper's tasks\n");
@@ -143,7 +143,7 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
              these tasks has ≥ 2 seeds.\n",
             paper_tasks
                 .iter()
-                .map(|t| published::task_label(t))
+                .map(|t| paper::task_label(t))
                 .collect::<Vec<_>>()
                 .join(", ")
         );
@@ -175,7 +175,7 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
             let _ = writeln!(
                 md,
                 "| {} | {} | {estimate} | {ci} |",
-                published::algo_label(algo),
+                paper::algo_label(algo),
                 counts.join(" / ")
             );
             let (est, lo, hi, note) = match &result {
@@ -228,9 +228,9 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
                 let _ = writeln!(
                     md,
                     "| {} | {} | {} | {na} / {nb} | {row} |",
-                    published::task_label(task),
-                    published::algo_label(variant),
-                    published::algo_label(baseline)
+                    paper::task_label(task),
+                    paper::algo_label(variant),
+                    paper::algo_label(baseline)
                 );
                 let fields = match &result {
                     Ok(w) => format!("{},{},{},{},", w.mean_difference, w.t, w.df, w.p),

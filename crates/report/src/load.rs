@@ -202,6 +202,21 @@ pub struct Binned {
 pub use agents::run_record::{RunRecord, Series, Summary, UpdateCounts};
 
 impl Run {
+    /// A run known only by its evaluation: no folder, logs, configuration or record. What Table 3, the statistics
+    /// and the verdicts read of a run, e.g. to compute them from evaluations held elsewhere.
+    pub fn evaluated(key: RunKey, eval: EvalResult) -> Self {
+        Self {
+            key,
+            dir: PathBuf::new(),
+            info: None,
+            eval: Some(eval),
+            config: BTreeMap::new(),
+            binned: Binned::default(),
+            record: None,
+            code_version: None,
+        }
+    }
+
     /// Finished: its `eval.json` exists.
     pub fn is_finished(&self) -> bool {
         self.eval.is_some()
@@ -699,19 +714,17 @@ pub fn load_runs(roots: &[PathBuf]) -> Result<BTreeMap<RunKey, Run>, LoadError> 
 }
 
 /// A finished `paper` run with only a Table-3 evaluation (mean action, 100 episodes): the fixture the report's unit
-/// tests build their cells from.
+/// tests build their cells from (the integration tests in `tests/` have the same one in `tests/common`).
 #[cfg(test)]
 pub(crate) fn finished_run(task: &str, algo: &str, seed: u64, mean: f64, std: f64) -> Run {
-    Run {
-        key: RunKey {
+    Run::evaluated(
+        RunKey {
             profile: "paper".into(),
             task: task.into(),
             algo: algo.into(),
             seed,
         },
-        dir: PathBuf::new(),
-        info: None,
-        eval: Some(EvalResult {
+        EvalResult {
             episodes: 100,
             deterministic: true,
             mean,
@@ -719,12 +732,8 @@ pub(crate) fn finished_run(task: &str, algo: &str, seed: u64, mean: f64, std: f6
             returns: Vec::new(),
             saturated: None,
             other_mode: None,
-        }),
-        config: BTreeMap::new(),
-        binned: Default::default(),
-        record: None,
-        code_version: None,
-    }
+        },
+    )
 }
 
 #[cfg(test)]

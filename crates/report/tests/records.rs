@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use agents::run_record::{RECORD_FILE, RunRecord};
 
-use super::{Args, figures, generate};
+use report::{Options, figures, generate};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("xtask-records-{}-{name}", std::process::id()));
@@ -155,12 +155,12 @@ fn convert(raw: &Path, tree: &Path) -> usize {
 }
 
 fn report(results: &Path, out: &Path) {
-    generate(&Args {
+    generate(&Options {
         results: vec![results.to_path_buf()],
         out: Some(out.to_path_buf()),
         grid: 8,
         resamples: 300,
-        ..Args::default()
+        ..Options::default()
     })
     .unwrap();
 }
@@ -214,24 +214,24 @@ fn the_report_from_records_equals_the_report_from_raw_folders() {
     assert!(modes.contains(" * (n = 3)"), "{modes}");
 
     // Raw folders and records of the same runs merge; one changed record is an error naming both.
-    generate(&Args {
+    generate(&Options {
         results: vec![raw.clone(), tree.clone()],
         out: Some(scratch("out-both")),
         grid: 8,
         resamples: 50,
-        ..Args::default()
+        ..Options::default()
     })
     .unwrap();
     let victim = tree.join("paper/hopper/ppo-clip/seed-1").join(RECORD_FILE);
     let mut record = RunRecord::read(&victim).unwrap();
     record.eval.as_mut().unwrap().returns[0] += 0.5;
     record.write(victim.parent().unwrap()).unwrap();
-    let err = generate(&Args {
+    let err = generate(&Options {
         results: vec![raw.clone(), tree.clone()],
         out: Some(scratch("out-bad")),
         grid: 8,
         resamples: 50,
-        ..Args::default()
+        ..Options::default()
     })
     .unwrap_err()
     .to_string();
@@ -250,13 +250,13 @@ fn the_report_from_records_equals_the_report_from_raw_folders() {
 fn a_png_only_report_writes_and_links_no_svg() {
     let (raw, out) = (scratch("png-raw"), scratch("png-out"));
     fixture(&raw);
-    let written = generate(&Args {
+    let written = generate(&Options {
         results: vec![raw.clone()],
         out: Some(out.clone()),
         grid: 8,
         resamples: 50,
         formats: figures::Formats::Png,
-        ..Args::default()
+        ..Options::default()
     })
     .unwrap();
     let files: Vec<_> = std::fs::read_dir(&out)
@@ -317,10 +317,10 @@ fn check_committed(profile_dir: &Path, out: &Path) -> Option<Vec<String>> {
     if !holds_records(profile_dir) {
         return None;
     }
-    generate(&Args {
+    generate(&Options {
         results: vec![profile_dir.to_path_buf()],
         out: Some(out.to_path_buf()),
-        ..Args::default()
+        ..Options::default()
     })
     .unwrap();
     Some(
@@ -352,10 +352,9 @@ fn holds_records(root: &Path) -> bool {
 /// byte for byte (a profile without records is skipped; the check itself is exercised on a fixture below).
 #[test]
 fn committed_results_are_reproduced_from_their_records() {
-    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../docs/results");
-    let Ok(entries) = std::fs::read_dir(&docs) else {
-        return;
-    };
+    let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results");
+    // The folder is part of the repository: a wrong path must fail, not pass with nothing checked.
+    let entries = std::fs::read_dir(&docs).unwrap_or_else(|e| panic!("{}: {e}", docs.display()));
     for entry in entries.flatten() {
         let dir = entry.path();
         if !dir.is_dir() {
@@ -420,10 +419,10 @@ fn the_committed_results_check_works_on_a_fixture() {
     convert(&raw, &committed);
     // What the lead commits: the report's files beside the records.
     let first = scratch("fixture-first");
-    generate(&Args {
+    generate(&Options {
         results: vec![profile_dir.clone()],
         out: Some(first.clone()),
-        ..Args::default()
+        ..Options::default()
     })
     .unwrap();
     for name in ["table3.csv", "stats.csv"] {

@@ -15,10 +15,10 @@
 
 use std::fmt::Write as _;
 
-use super::load::Run;
-use super::published;
-use super::stats;
-use super::table::Cells;
+use crate::load::Run;
+use crate::paper;
+
+use crate::table::Cells;
 
 /// See the module docs.
 pub const SIGMA_COLLAPSED: f64 = 0.05;
@@ -238,8 +238,8 @@ pub fn eval_modes(profile: &str, cells: &Cells, runs: &[&Run]) -> String {
             let _ = writeln!(
                 md,
                 "| {} | {} | {} | {} | {both} |",
-                published::task_label(task),
-                published::algo_label(algo),
+                paper::task_label(task),
+                paper::algo_label(algo),
                 column(true),
                 column(false)
             );

@@ -1,0 +1,515 @@
+//! The PPO-CIM reproduction report as a library: the paper's Table 3 and Figures 2–5 from any set of run folders,
+//! with the published values beside ours, statistics over seeds and a verdict per claim. `cargo xtask report` is a
+//! thin command line over [`generate`] and [`write_figures_only`].
+//!
+//! ```text
+//! cargo xtask report --results results [--results more-results ...] [--out DIR] [--profile NAME] [--formats png]
+//! cargo xtask report --figures-only --out DIR      # Figures 2 and 3 only: no runs needed
+//! ```
+//!
+//! Inputs are the run folders of the run-folder contract (`<profile>/<task>/<algo>/seed-<n>/` with
+//! `run.json`, `config.toml`, `metrics.csv`, `episodes.csv`, `eval.json`) and run records
+//! (`record.json`, alone or in a run folder), found anywhere under the result roots and merged;
+//! the same run in two places is an error naming both unless the files are identical or the records
+//! agree. Every table and figure comes from what a record holds (raw logs are binned as a record
+//! bins them), so a report from records equals the report from the raw folders. Outputs, per
+//! profile, into [`Options::out`] (default `results/<profile>/report/`): `table3.md/.csv`, `stats.md/.csv`,
+//! `verdicts.md`, `answer.md/.csv`, `eval_modes.md`, `health.md`, `report.md`, and the figures
+//! `fig2_kl_<a-d>`, `fig3_dkl_<a-d>`, `fig4_<task>`, `fig5_<task>`, `fig_performance_profiles` as PNG
+//! and SVG, or PNG alone with [`figures::Formats::Png`] (see [`figures`] for how text is rendered without system
+//! fonts).
+//!
+//! Modules: [`load`] reads folders, [`paper`] the paper's numbers and names, [`table`] Table 3, [`significance`]
+//! stats.md, [`verdicts`] the claims, [`answer`] the answer page, [`health`] run health and both evaluation modes,
+//! [`kl_figures`] Figures 2–3, [`curves`] Figures 4–5, [`figures`] the drawing. The statistics themselves (t
+//! distribution, Welch, IQM, bootstrap, probability of improvement) are the `stats` crate's.
+//!
+//! The report links no simulator: it reads what runs wrote, and draws Figures 2–3 from `divergence`.
+
+pub mod answer;
+pub mod curves;
+pub mod error;
+pub mod figures;
+pub mod health;
+pub mod kl_figures;
+pub mod load;
+pub mod paper;
+pub mod significance;
+pub mod table;
+pub mod verdicts;
+
+use std::collections::{BTreeMap, BTreeSet};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+pub use error::ReportError;
+use figures::write_text;
+use load::Run;
+
+/// The baseline policies, as `cargo xtask reproduce` names their folders (xtask's `Baseline::ALL`; a test there
+/// checks that the two agree). They are evaluated beside the trained runs and normalise the answer page's scores.
+pub const BASELINES: [&str; 2] = ["random", "zero"];
+
+/// What to read and how to report it (`cargo xtask report`'s options).
+#[derive(Debug, Clone)]
+pub struct Options {
+    /// The folders to search for run folders and records (none: `results`).
+    pub results: Vec<PathBuf>,
+    /// Output folder (default `results/<profile>/report/`; with several profiles, one sub-folder each).
+    pub out: Option<PathBuf>,
+    /// Report only this profile (default: every profile found, each separately).
+    pub profile: Option<String>,
+    /// Points per σ axis of Figures 2 and 3.
+    pub grid: usize,
+    /// Moving-mean window of Figure 5, in episodes.
+    pub smooth_episodes: usize,
+    /// Moving-mean window of Figure 4, in updates.
+    pub smooth_updates: usize,
+    /// Bootstrap resamples of the IQM confidence intervals.
+    pub resamples: usize,
+    /// Seed of the bootstrap's generator.
+    pub bootstrap_seed: u64,
+    /// Figure files: PNG and SVG, or PNG alone (what `docs/results/` commits; the reports then link no SVG).
+    pub formats: figures::Formats,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Self {
+            results: Vec::new(),
+            out: None,
+            profile: None,
+            grid: 200,
+            smooth_episodes: 100,
+            smooth_updates: 50,
+            resamples: 10_000,
+            bootstrap_seed: 0,
+            formats: figures::Formats::PngSvg,
+        }
+    }
+}
+
+/// What one profile's report wrote.
+#[derive(Debug, Clone)]
+pub struct Written {
+    /// The profile.
+    pub profile: String,
+    /// The output folder.
+    pub out: PathBuf,
+    /// Every file written.
+    pub files: Vec<PathBuf>,
+}
+
+/// What [`write_figures_only`] wrote.
+#[derive(Debug, Clone)]
+pub struct FiguresOnly {
+    /// Figures 2 and 3 with their maxima.
+    pub figures: kl_figures::KlFigures,
+    /// `kl_maxima.md`, the maxima as Markdown.
+    pub summary: PathBuf,
+}
+
+/// Figures 2 and 3 alone (no runs needed) into `out`, with their maxima in `kl_maxima.md`.
+pub fn write_figures_only(
+    out: &Path,
+    grid: usize,
+    formats: figures::Formats,
+) -> Result<FiguresOnly, ReportError> {
+    let figures = kl_figures::write_kl_figures(out, grid, formats)?;
+    let summary = out.join("kl_maxima.md");
+    write_text(
+        &summary,
+        &format!("# Figures 2 and 3: maxima\n\n{}", figures.markdown),
+    )?;
+    Ok(FiguresOnly { figures, summary })
+}
+
+/// Reads the runs and writes one report per profile.
+pub fn generate(args: &Options) -> Result<Vec<Written>, ReportError> {
+    let roots = if args.results.is_empty() {
+        vec![PathBuf::from("results")]
+    } else {
+        args.results.clone()
+    };
+    let runs = load::load_runs(&roots)?;
+    let mut profiles: BTreeSet<String> = runs.keys().map(|k| k.profile.clone()).collect();
+    if let Some(wanted) = &args.profile {
+        if !profiles.contains(wanted) {
+            return Err(ReportError::NoSuchProfile {
+                profile: wanted.clone(),
+                roots: display_paths(&roots),
+                found: join_or_none(profiles.iter()),
+            });
+        }
+        profiles = BTreeSet::from([wanted.clone()]);
+    }
+    if profiles.is_empty() {
+        return Err(ReportError::NoRuns {
+            roots: display_paths(&roots),
+        });
+    }
+    let several = profiles.len() > 1;
+    let mut written = Vec::new();
+    for profile in profiles {
+        let out = match &args.out {
+            Some(out) if several => out.join(&profile),
+            Some(out) => out.clone(),
+            None => PathBuf::from("results").join(&profile).join("report"),
+        };
+        let selected: Vec<&Run> = runs.values().filter(|r| r.key.profile == profile).collect();
+        written.push(write_profile(&profile, &selected, &out, args)?);
+    }
+    Ok(written)
+}
+
+fn display_paths(paths: &[PathBuf]) -> String {
+    paths
+        .iter()
+        .map(|p| p.display().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn join_or_none<'a>(items: impl Iterator<Item = &'a String>) -> String {
+    let v: Vec<&str> = items.map(String::as_str).collect();
+    if v.is_empty() {
+        "none".into()
+    } else {
+        v.join(", ")
+    }
+}
+
+fn write_profile(
+    profile: &str,
+    runs: &[&Run],
+    out: &Path,
+    args: &Options,
+) -> Result<Written, ReportError> {
+    std::fs::create_dir_all(out).map_err(|source| ReportError::Io {
+        action: "creating",
+        path: out.to_path_buf(),
+        source,
+    })?;
+    let mut files = Vec::new();
+    let mut put = |name: &str, text: &str| -> Result<(), ReportError> {
+        let path = out.join(name);
+        write_text(&path, text)?;
+        files.push(path);
+        Ok(())
+    };
+
+    let cells = table::Cells::from_runs(runs.iter().copied());
+    put("table3.md", &table::markdown(profile, &cells))?;
+    put("table3.csv", &table::csv(profile, &cells))?;
+
+    let bootstrap = stats::Bootstrap::new(args.resamples, 0.95, args.bootstrap_seed)?;
+    let (stats_md, stats_csv) = significance::write(profile, &cells, &bootstrap);
+    put("stats.md", &stats_md)?;
+    put("stats.csv", &stats_csv)?;
+
+    let fig4 = curves::write_fig4(out, &cells.tasks, runs, args.smooth_updates, args.formats)?;
+    let shares: Vec<curves::ShareSummary> = fig4.iter().map(|(s, _)| s.clone()).collect();
+    let claims = verdicts::claims(&cells, &shares);
+    let verdicts_md = verdicts::markdown(profile, &claims);
+    put("verdicts.md", &verdicts_md)?;
+
+    let answer = answer::write(profile, out, &cells, &bootstrap, args.formats)?;
+    put("answer.md", &answer.markdown)?;
+    put("answer.csv", &answer.csv)?;
+    let health_md = health::markdown(profile, runs);
+    let flags: Vec<Vec<health::Flag>> = runs
+        .iter()
+        .filter(|r| r.binned.metrics.is_some())
+        .map(|r| health::flags(r))
+        .collect();
+    let flagged = health::flag_summary(flags.iter().map(Vec::as_slice));
+    put("health.md", &health_md)?;
+    put("eval_modes.md", &health::eval_modes(profile, &cells, runs))?;
+
+    let fig5 = curves::write_fig5(out, &cells.tasks, runs, args.smooth_episodes, args.formats)?;
+    let kl = kl_figures::write_kl_figures(out, args.grid, args.formats)?;
+
+    let report = report_markdown(
+        profile,
+        runs,
+        out,
+        args,
+        &cells,
+        &fig4,
+        &fig5,
+        &kl,
+        &verdicts_md,
+    );
+    let report = report.replacen(
+        "## Where and how the runs were made",
+        &format!(
+            "Beyond the paper: [the answer page's statistics](answer.md) (normalised aggregate, probability of \
+             improvement, performance profiles), [both evaluation modes](eval_modes.md), [run health](health.md) \
+             ({flagged}; health.md names every run and its flags).\n\n## Where and how the runs were made"
+        ),
+        1,
+    );
+    put("report.md", &report)?;
+    let figures = answer
+        .figure
+        .iter()
+        .chain(fig4.iter().map(|(_, f)| f))
+        .chain(fig5.iter().map(|f| &f.files))
+        .chain(kl.files.iter().flatten());
+    files.extend(figures.flat_map(|f| f.paths()).cloned());
+    Ok(Written {
+        profile: profile.to_string(),
+        out: out.to_path_buf(),
+        files,
+    })
+}
+
+/// Distinct values with the number of runs holding each, compactly.
+fn distinct<'a>(values: impl Iterator<Item = &'a str>) -> String {
+    let mut counts: BTreeMap<&str, usize> = BTreeMap::new();
+    for v in values {
+        *counts.entry(v).or_default() += 1;
+    }
+    let shown: Vec<String> = counts
+        .iter()
+        .take(8)
+        .map(|(v, n)| format!("`{v}` ({n})"))
+        .collect();
+    if counts.len() > 8 {
+        format!("{} … {} distinct values", shown.join(", "), counts.len())
+    } else {
+        shown.join(", ")
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn report_markdown(
+    profile: &str,
+    runs: &[&Run],
+    out: &Path,
+    args: &Options,
+    cells: &table::Cells,
+    fig4: &[(curves::ShareSummary, figures::Saved)],
+    fig5: &[curves::Fig5],
+    kl: &kl_figures::KlFigures,
+    verdicts_md: &str,
+) -> String {
+    let mut md = String::new();
+    let finished = runs.iter().filter(|r| r.is_finished()).count();
+    let _ = writeln!(md, "# PPO-CIM reproduction report — profile `{profile}`\n");
+    let _ = writeln!(
+        md,
+        "{} runs read ({finished} finished, {} unfinished) over {} task(s) and {} algorithm(s). \
+         Details: [Table 3](table3.md) ([csv](table3.csv)), [statistics](stats.md) ([csv](stats.csv)), \
+         [verdicts](verdicts.md).\n",
+        runs.len(),
+        runs.len() - finished,
+        cells.tasks.len(),
+        runs.iter()
+            .map(|r| r.key.algo.as_str())
+            .collect::<BTreeSet<_>>()
+            .len()
+    );
+
+    let _ = writeln!(md, "## Where and how the runs were made\n");
+    let infos: Vec<&load::RunInfo> = runs.iter().filter_map(|r| r.info.as_ref()).collect();
+    let mujoco = distinct(infos.iter().filter_map(|i| i.mujoco_version.as_deref()));
+    let machines = distinct(infos.iter().filter_map(|i| i.machine.as_deref()));
+    let mut walls: Vec<f64> = infos.iter().filter_map(|i| i.wall_time_s).collect();
+    walls.sort_by(f64::total_cmp);
+    let steps: u64 = infos.iter().filter_map(|i| i.env_steps).sum();
+    let _ = writeln!(
+        md,
+        "- MuJoCo version: {}",
+        if mujoco.is_empty() {
+            "not recorded".into()
+        } else {
+            mujoco
+        }
+    );
+    let _ = writeln!(
+        md,
+        "- Machine: {}",
+        if machines.is_empty() {
+            "not recorded".into()
+        } else {
+            machines
+        }
+    );
+    // The commit that trained each run, so that a reader can tell which code a report's numbers come from; runs read
+    // from raw folders without a record do not name it.
+    let _ = writeln!(
+        md,
+        "- Code (the commit that trained each run, from its record): {}",
+        distinct(
+            runs.iter()
+                .map(|r| r.code_version.as_deref().unwrap_or("not recorded"))
+        )
+    );
+    if walls.is_empty() {
+        let _ = writeln!(md, "- Wall time: not recorded");
+    } else {
+        let total: f64 = walls.iter().sum();
+        let _ = writeln!(
+            md,
+            "- Wall time: {:.1} h in total over {} runs (per run: min {:.0} s, median {:.0} s, max {:.0} s)",
+            total / 3600.0,
+            walls.len(),
+            walls[0],
+            walls[walls.len() / 2],
+            walls[walls.len() - 1]
+        );
+    }
+    let cpus: Vec<f64> = infos.iter().filter_map(|i| i.cpu_time_s).collect();
+    if cpus.is_empty() {
+        let _ = writeln!(md, "- CPU time: not recorded");
+    } else {
+        // Runs from before the CPU time was kept (or resumed from such a checkpoint) have none: say how many count.
+        let _ = writeln!(
+            md,
+            "- CPU time (each run's training thread, resumes included): {:.1} h in total over {} of {} runs",
+            cpus.iter().sum::<f64>() / 3600.0,
+            cpus.len(),
+            infos.len()
+        );
+    }
+    let _ = writeln!(md, "- Environment steps: {steps} in total\n");
+
+    let _ = writeln!(
+        md,
+        "### Hyperparameters (config.toml, distinct values with run counts)\n"
+    );
+    let mut keys: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
+    for run in runs {
+        for (k, v) in &run.config {
+            keys.entry(k.as_str()).or_default().push(v.as_str());
+        }
+    }
+    if keys.is_empty() {
+        let _ = writeln!(md, "No config.toml found.\n");
+    } else {
+        let _ = writeln!(md, "| Key | Values |\n|---|---|");
+        for (k, values) in &keys {
+            let _ = writeln!(
+                md,
+                "| `{k}` | {} |",
+                distinct(values.iter().copied()).replace('|', "\\|")
+            );
+        }
+        let without = runs.iter().filter(|r| r.config.is_empty()).count();
+        if without > 0 {
+            let _ = writeln!(
+                md,
+                "\n{without} run(s) have no config.toml (baselines have none by contract)."
+            );
+        }
+        md.push('\n');
+    }
+
+    let unfinished: Vec<String> = runs
+        .iter()
+        .filter(|r| !r.is_finished())
+        .map(|r| format!("`{}` ({})", r.key, r.dir.display()))
+        .collect();
+    if !unfinished.is_empty() {
+        let _ = writeln!(
+            md,
+            "### Unfinished runs\n\nNo eval.json: not used in Table 3, statistics or verdicts; their \
+             training curves are drawn in Figure 5 and their metrics in Figure 4.\n\n- {}\n",
+            unfinished.join("\n- ")
+        );
+    }
+
+    let _ = writeln!(md, "## Verdicts\n");
+    // The verdict lines without verdicts.md's own heading.
+    let _ = writeln!(
+        md,
+        "{}",
+        verdicts_md.lines().skip(2).collect::<Vec<_>>().join("\n")
+    );
+
+    let _ = writeln!(
+        md,
+        "## Figures 2 and 3: KL and ΔD_KL between 1-D Gaussians\n"
+    );
+    let _ = writeln!(md, "{}", kl.markdown);
+    for (grid, [kl_saved, delta_saved]) in kl.grids.iter().zip(&kl.files) {
+        let l = grid.panel.letter;
+        let _ = writeln!(
+            md,
+            "- ({l}): {} — {}; {} — {}",
+            kl_saved.links(out, &format!("fig2_kl_{l}.png")),
+            grid.kl_figure().scale.describe(),
+            delta_saved.links(out, &format!("fig3_dkl_{l}.png")),
+            grid.delta_figure().scale.describe()
+        );
+    }
+    md.push('\n');
+
+    let _ = writeln!(md, "## Figure 4: share of ΔD_KL during PPO-KL training\n");
+    if fig4.is_empty() {
+        let _ = writeln!(md, "No PPO-KL metrics.csv found.\n");
+    } else {
+        let _ = writeln!(
+            md,
+            "|ΔD_KL| / (|surrogate| + |ΔD_KL|) per update, from metrics.csv (batch means), smoothed by a \
+             moving mean of {} updates per seed, then averaged over seeds. The table's shares are \
+             unsmoothed means over all updates.\n",
+            args.smooth_updates
+        );
+        let summaries: Vec<curves::ShareSummary> = fig4.iter().map(|(s, _)| s.clone()).collect();
+        let _ = writeln!(md, "{}", curves::share_table(&summaries));
+        for (s, files) in fig4 {
+            let _ = writeln!(
+                md,
+                "- {}: {}",
+                paper::task_label(&s.task),
+                files.links(out, "png")
+            );
+        }
+        md.push('\n');
+    }
+
+    let _ = writeln!(md, "## Figure 5: learning curves\n");
+    if fig5.is_empty() {
+        let _ = writeln!(md, "No episodes.csv found.\n");
+    } else {
+        let _ = writeln!(
+            md,
+            "Episode return against episode (episodes.csv), each seed smoothed by a trailing moving mean \
+             of {} episodes, then mean ± std (population) over seeds; seeds aligned by episode index, \
+             each curve cut at its algorithm's shortest seed.\n",
+            args.smooth_episodes
+        );
+        for curves::Fig5 {
+            task,
+            files,
+            curves: summaries,
+        } in fig5
+        {
+            let notes: Vec<String> = summaries
+                .iter()
+                .map(|s| {
+                    let mut note =
+                        format!("{} {} seed(s), {} episodes", s.algo, s.seeds, s.episodes);
+                    if s.longest > s.episodes {
+                        let _ = write!(note, " (cut from {})", s.longest);
+                    }
+                    if s.unfinished > 0 {
+                        let _ = write!(note, ", {} unfinished run(s) included", s.unfinished);
+                    }
+                    note
+                })
+                .collect();
+            let _ = writeln!(
+                md,
+                "- {}: {} — {}",
+                paper::task_label(task),
+                files.links(out, "png"),
+                notes.join("; ")
+            );
+        }
+        md.push('\n');
+    }
+    md
+}

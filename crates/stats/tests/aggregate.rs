@@ -1,0 +1,41 @@
+//! The probability of improvement and performance profiles on samples small enough to count by hand.
+
+use stats::{
+    Bootstrap, pair_probability, performance_profile, probability_of_improvement,
+    probability_of_improvement_interval,
+};
+
+#[test]
+fn probability_of_improvement_by_hand() {
+    // Task 1: x = {3, 1}, y = {2, 2}: pairs (3>2, 3>2, 1<2, 1<2) → 2/4 = 0.5.
+    // Task 2: x = {5}, y = {5, 4}: (tie ½, win 1) → 1.5/2 = 0.75. Mean over tasks: 0.625.
+    let t1 = ([3.0, 1.0], [2.0, 2.0]);
+    let t2 = ([5.0], [5.0, 4.0]);
+    assert_eq!(pair_probability(&t1.0, &t1.1), Some(0.5));
+    assert_eq!(pair_probability(&t2.0, &t2.1), Some(0.75));
+    let tasks: Vec<(&[f64], &[f64])> = vec![(&t1.0, &t1.1), (&t2.0, &t2.1), (&[], &[1.0])];
+    assert_eq!(probability_of_improvement(&tasks), Some(0.625));
+    // The interval contains the estimate and stays in [0, 1]; X always better ⇒ [1, 1].
+    let b = Bootstrap::new(2000, 0.95, 7).unwrap();
+    let i = probability_of_improvement_interval(&tasks, &b).unwrap();
+    assert_eq!(i.estimate, 0.625);
+    assert!(
+        0.0 <= i.lower && i.lower <= 0.625 && 0.625 <= i.upper && i.upper <= 1.0,
+        "{i:?}"
+    );
+    let sure: Vec<(&[f64], &[f64])> = vec![(&[9.0, 8.0], &[1.0, 2.0])];
+    let i = probability_of_improvement_interval(&sure, &b).unwrap();
+    assert_eq!((i.estimate, i.lower, i.upper), (1.0, 1.0, 1.0));
+    assert_eq!(probability_of_improvement_interval(&[(&[], &[])], &b), None);
+}
+
+#[test]
+fn performance_profile_by_hand() {
+    // Task A: {0.2, 0.6, 1.0, 1.4}; task B: {0.5, 1.5}.
+    // τ = 0.5: A 3/4 (0.6, 1.0, 1.4), B 1/2 (1.5; 0.5 is not above) → 0.625.
+    // τ = 1.0: A 1/4, B 1/2 → 0.375. τ = −1: everything → 1. τ = 2: nothing → 0.
+    let a = [0.2, 0.6, 1.0, 1.4];
+    let b = [0.5, 1.5];
+    let p = performance_profile(&[&a, &b, &[]], &[0.5, 1.0, -1.0, 2.0]);
+    assert_eq!(p, [0.625, 0.375, 1.0, 0.0]);
+}
