@@ -64,6 +64,28 @@ fn fmt_interval(result: &Result<Interval, StatsError>) -> (String, String) {
     }
 }
 
+/// A p-value for stats.csv, at 4 significant digits: `0.6789`, `0.004298`, `1.000`, below 10⁻⁴ in scientific
+/// notation (`1.234e-5`), and `0` for 0. Four digits are far more than a test at α = 0.05 reads, and far fewer than
+/// where two careful evaluations of the t distribution differ (the ~12th), so the committed tables do not depend on
+/// which library computed the tail. (stats.md and verdicts.md print p at 4 decimals.)
+pub fn p_value_csv(p: f64) -> String {
+    if p == 0.0 || !p.is_finite() {
+        return p.to_string();
+    }
+    // The exponent after rounding to 4 significant digits (0.099996 rounds to 1.000e-1, not 9.9996e-2).
+    let scientific = format!("{p:.3e}");
+    let exponent: i32 = scientific
+        .split_once('e')
+        .and_then(|(_, e)| e.parse().ok())
+        .unwrap_or(0);
+    if exponent < -4 {
+        scientific
+    } else {
+        let decimals = usize::try_from(3 - exponent).unwrap_or(0);
+        format!("{p:.decimals$}")
+    }
+}
+
 /// `stats.md` and `stats.csv`.
 pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, String) {
     let mut md = String::new();
@@ -233,7 +255,13 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
                     paper::algo_label(baseline)
                 );
                 let fields = match &result {
-                    Ok(w) => format!("{},{},{},{},", w.mean_difference, w.t, w.df, w.p),
+                    Ok(w) => format!(
+                        "{},{},{},{},",
+                        w.mean_difference,
+                        w.t,
+                        w.df,
+                        p_value_csv(w.p)
+                    ),
                     Err(e) => format!(",,,,{}", why_not(e)),
                 };
                 let _ = writeln!(
@@ -245,4 +273,25 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
     }
     md.push('\n');
     (md, csv)
+}
+
+#[cfg(test)]
+mod p_value_tests {
+    use super::p_value_csv;
+
+    #[test]
+    fn p_values_print_at_four_significant_digits() {
+        for (p, printed) in [
+            (0.6788760633652796, "0.6789"),
+            (0.004297769433477953, "0.004298"),
+            (0.012606160070690297, "0.01261"),
+            (0.099996, "0.1000"),
+            (1.0, "1.000"),
+            (0.00012344, "0.0001234"),
+            (0.000012345, "1.234e-5"),
+            (0.0, "0"),
+        ] {
+            assert_eq!(p_value_csv(p), printed, "p = {p}");
+        }
+    }
 }

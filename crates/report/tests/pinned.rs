@@ -111,8 +111,8 @@ fn stats_csv_numbers_match_scipy() {
     //   scipy.stats.ttest_ind(cim, baseline, equal_var=False) for t, df and p;
     //   trim_mean of the pooled (x − paper KL)/(paper Clip − paper KL) over Swimmer and Hopper, with
     //   Table 3's 27.034, 29.025 and 206.228, 251.151, for the normalised IQM.
-    // Tolerance: 1e-12 relative on IQMs and differences (a few roundings); 1e-9 on t and df, 1e-9 on p
-    // (our incomplete-beta continued fraction is converged to ~1e-14, SciPy's to about the same).
+    // Tolerance: 1e-12 relative on IQMs and differences (a few roundings); 1e-9 on t and df; p as printed, at 4
+    // significant digits (the full-precision p is pinned against SciPy in crates/stats/tests/student_t.rs).
     let bootstrap = Bootstrap::new(2000, 0.95, 0).unwrap();
     let (_, csv) = significance::write("paper", &fixture(), &bootstrap);
     let rows = csv_rows(&csv);
@@ -180,7 +180,12 @@ fn stats_csv_numbers_match_scipy() {
         close(field(&rows, key, "mean_difference"), diff, 1e-12);
         close(field(&rows, key, "t"), t, 1e-9);
         close(field(&rows, key, "df"), df, 1e-9);
-        close(field(&rows, key, "p"), p, 1e-9);
+        // p is printed at 4 significant digits: half a unit of the 4th digit, 5e-4 relative.
+        let printed = field(&rows, key, "p");
+        assert!(
+            (printed - p).abs() <= 5e-4 * p,
+            "{key:?}: p {printed} vs SciPy {p}"
+        );
         assert_eq!(field(&rows, key, "n_versus"), 4.0);
     }
     for (algo, expected, n) in [

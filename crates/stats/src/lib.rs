@@ -12,7 +12,8 @@
 //!   Agarwal et al. (2021), §4 and the `rliable` library.
 //! - [`welch_t_test`], Welch's unequal-variance t-test: `t = (x̄_a − x̄_b)/√(s_a²/n_a + s_b²/n_b)` with the
 //!   Welch–Satterthwaite degrees of freedom, and the Student-t tail it needs ([`student_t_two_sided_p`],
-//!   [`student_t_cdf`]): `P(|T_ν| ≥ |t|) = I_{ν/(ν+t²)}(ν/2, 1/2)`, the regularised incomplete beta function.
+//!   [`student_t_cdf`]): `P(|T_ν| ≥ |t|) = I_{ν/(ν+t²)}(ν/2, 1/2)`, the regularised incomplete beta function
+//!   (from `statrs`).
 //! - [`spearman`], Spearman's rank correlation (ties get average ranks), and [`spearman_permutation_p`], its exact
 //!   one-sided permutation p-value over all n! orderings.
 //! - [`aggregate`]: the probability of improvement `P(X > Y)` of Agarwal et al. (2021) with its stratified-bootstrap
@@ -21,13 +22,9 @@
 //! Reference: R. Agarwal, M. Schwarzer, P. S. Castro, A. Courville, M. G. Bellemare, "Deep Reinforcement Learning at
 //! the Edge of the Statistical Precipice", NeurIPS 2021.
 //!
-//! The Student-t CDF is written here rather than taken from `statrs`: it is one identity away from the
-//! regularised incomplete beta function, which is evaluated by its continued fraction (modified Lentz
-//! algorithm), with `ln Γ` from a Lanczos approximation. All in `f64`. It stays hand-written because the
-//! committed reports (`docs/results/*/stats.csv`) are checked byte for byte against a report rebuilt from
-//! their records (the `report` crate's tests), and `statrs`'s p-values, computed the same way with other constants,
-//! differ in the last digits (up to 5e-12 relative over t ∈ [0, 10], ν ∈ [0.5, 10⁵]; both are equally
-//! close to a 40-digit evaluation). A test pins these functions against `statrs` (a dev-dependency).
+//! The Student-t distribution is `statrs`'s (`StudentsT`, whose tail is the regularised incomplete beta function by
+//! its continued fraction), not a hand-written one: it is a well-kept crate, and a p-value is printed in the reports
+//! at 4 significant digits, far coarser than where two careful evaluations differ (the last ~12th digit).
 //! `rand_chacha`'s ChaCha8 is the bootstrap's generator: a seeded stream that is the same on every platform.
 //!
 //! The unit of replication throughout is the seed. A run's 100 evaluation episodes all come from one
@@ -45,6 +42,7 @@ pub use aggregate::{
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use statrs::distribution::{ContinuousCDF, StudentsT};
 
 /// Why a statistic could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -307,14 +305,31 @@ pub fn welch_t_test(a: &[f64], b: &[f64]) -> Result<Welch, StatsError> {
 }
 
 /// Two-sided tail probability `P(|T_ν| ≥ |t|) = I_{ν/(ν+t²)}(ν/2, 1/2)` of Student's t with ν > 0
-/// degrees of freedom (ν need not be an integer).
+/// degrees of freedom (ν need not be an integer), from `statrs`.
 pub fn student_t_two_sided_p(t: f64, df: f64) -> Result<f64, StatsError> {
+    let distribution = students_t(t, df)?;
+    if t.is_infinite() {
+        return Ok(0.0);
+    }
+    // 2·F(−|t|) rather than 2·(1 − F(|t|)): the small tail keeps its digits.
+    Ok(2.0 * distribution.cdf(-t.abs()))
+}
+
+/// Student-t cumulative distribution function `F_ν(t)`, ν > 0, from `statrs`.
+pub fn student_t_cdf(t: f64, df: f64) -> Result<f64, StatsError> {
+    Ok(students_t(t, df)?.cdf(t))
+}
+
+/// The standard Student-t distribution with `df` degrees of freedom, after checking `df ∈ (0, ∞)` and that `t` is
+/// not NaN (statrs would return NaN for the one and refuse the other).
+fn students_t(t: f64, df: f64) -> Result<StudentsT, StatsError> {
+    let domain = || StatsError::Domain {
+        name: "df",
+        value: df,
+        domain: "(0, ∞)",
+    };
     if !(df > 0.0 && df.is_finite()) {
-        return Err(StatsError::Domain {
-            name: "df",
-            value: df,
-            domain: "(0, ∞)",
-        });
+        return Err(domain());
     }
     if t.is_nan() {
         return Err(StatsError::Domain {
@@ -323,127 +338,7 @@ pub fn student_t_two_sided_p(t: f64, df: f64) -> Result<f64, StatsError> {
             domain: "[−∞, ∞]",
         });
     }
-    if t.is_infinite() {
-        return Ok(0.0);
-    }
-    regularized_incomplete_beta(df / (df + t * t), df / 2.0, 0.5)
-}
-
-/// Student-t cumulative distribution function `F_ν(t)`, ν > 0.
-// The report itself needs only the two-sided tail (computing it as 1 − F would lose digits).
-pub fn student_t_cdf(t: f64, df: f64) -> Result<f64, StatsError> {
-    let tail = student_t_two_sided_p(t, df)? / 2.0;
-    Ok(if t >= 0.0 { 1.0 - tail } else { tail })
-}
-
-/// `ln Γ(x)` for x > 0: Lanczos approximation (g = 7, nine coefficients), relative error ≈ 1e-15,
-/// with the reflection-free form valid on the positive axis.
-fn ln_gamma(x: f64) -> f64 {
-    const COEFFICIENTS: [f64; 9] = [
-        0.999_999_999_999_809_9,
-        676.520_368_121_885_1,
-        -1_259.139_216_722_402_8,
-        771.323_428_777_653_1,
-        -176.615_029_162_140_6,
-        12.507_343_278_686_905,
-        -0.138_571_095_265_720_12,
-        9.984_369_578_019_572e-6,
-        1.505_632_735_149_311_6e-7,
-    ];
-    if x < 0.5 {
-        // Γ(x)Γ(1−x) = π / sin(πx): keeps the series in its accurate range for small x.
-        return (std::f64::consts::PI / (std::f64::consts::PI * x).sin()).ln() - ln_gamma(1.0 - x);
-    }
-    let x = x - 1.0;
-    let mut sum = COEFFICIENTS[0];
-    for (i, c) in COEFFICIENTS.iter().enumerate().skip(1) {
-        sum += c / (x + i as f64);
-    }
-    let t = x + 7.5;
-    0.5 * (2.0 * std::f64::consts::PI).ln() + (x + 0.5) * t.ln() - t + sum.ln()
-}
-
-/// Regularised incomplete beta function `I_x(a, b) = B(x; a, b) / B(a, b)`, a, b > 0, x ∈ [0, 1].
-///
-/// Evaluated by the continued fraction of Numerical Recipes §6.4 (modified Lentz), on `I_x(a, b)`
-/// when `x < (a + 1)/(a + b + 2)` and on `1 − I_{1−x}(b, a)` otherwise, where it converges fast.
-pub fn regularized_incomplete_beta(x: f64, a: f64, b: f64) -> Result<f64, StatsError> {
-    if !(a > 0.0 && a.is_finite()) {
-        return Err(StatsError::Domain {
-            name: "a",
-            value: a,
-            domain: "(0, ∞)",
-        });
-    }
-    if !(b > 0.0 && b.is_finite()) {
-        return Err(StatsError::Domain {
-            name: "b",
-            value: b,
-            domain: "(0, ∞)",
-        });
-    }
-    if !(0.0..=1.0).contains(&x) {
-        return Err(StatsError::Domain {
-            name: "x",
-            value: x,
-            domain: "[0, 1]",
-        });
-    }
-    if x == 0.0 || x == 1.0 {
-        return Ok(x);
-    }
-    let ln_front = ln_gamma(a + b) - ln_gamma(a) - ln_gamma(b) + a * x.ln() + b * (1.0 - x).ln();
-    if x < (a + 1.0) / (a + b + 2.0) {
-        Ok(ln_front.exp() * beta_continued_fraction(x, a, b) / a)
-    } else {
-        Ok(1.0 - ln_front.exp() * beta_continued_fraction(1.0 - x, b, a) / b)
-    }
-}
-
-/// What the modified Lentz method puts in place of a ratio that would be 0 (it divides by them).
-const TINY: f64 = 1e-300;
-
-/// The continued fraction of `I_x(a, b)` (without its front factor), modified Lentz method.
-fn beta_continued_fraction(x: f64, a: f64, b: f64) -> f64 {
-    const EPS: f64 = 1e-15;
-    // Convergence takes O(√max(a, b)) terms; ν/2 can be large for huge Welch df.
-    let max_iterations = 10_000 + (a.max(b).sqrt() as usize) * 10;
-    let (qab, qap, qam) = (a + b, a + 1.0, a - 1.0);
-    let mut c = 1.0;
-    let mut d = 1.0 - qab * x / qap;
-    if d.abs() < TINY {
-        d = TINY;
-    }
-    d = 1.0 / d;
-    let mut h = d;
-    for m in 1..=max_iterations {
-        let m = m as f64;
-        let m2 = 2.0 * m;
-        let even = m * (b - m) * x / ((qam + m2) * (a + m2));
-        h *= lentz_step(even, &mut c, &mut d);
-        let odd = -(a + m) * (qab + m) * x / ((a + m2) * (qap + m2));
-        let step = lentz_step(odd, &mut c, &mut d);
-        h *= step;
-        if (step - 1.0).abs() < EPS {
-            break;
-        }
-    }
-    h
-}
-
-/// One term of the modified Lentz method: folds the partial numerator `coefficient` into the ratios `c` and `d`
-/// (each kept away from 0 by [`TINY`]) and returns the factor the convergent is multiplied by.
-fn lentz_step(coefficient: f64, c: &mut f64, d: &mut f64) -> f64 {
-    *d = 1.0 + coefficient * *d;
-    if d.abs() < TINY {
-        *d = TINY;
-    }
-    *c = 1.0 + coefficient / *c;
-    if c.abs() < TINY {
-        *c = TINY;
-    }
-    *d = 1.0 / *d;
-    *d * *c
+    StudentsT::new(0.0, 1.0, df).map_err(|_| domain())
 }
 
 /// Spearman's rank correlation with ties given average ranks; `None` when n < 2 or a variable is

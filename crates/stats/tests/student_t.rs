@@ -1,8 +1,6 @@
-//! The Student-t distribution and Welch's t-test against closed forms, printed tables, R and SciPy.
+//! The Student-t distribution (statrs') and Welch's t-test against closed forms, printed tables, R and SciPy.
 
-use stats::{
-    StatsError, regularized_incomplete_beta, student_t_cdf, student_t_two_sided_p, welch_t_test,
-};
+use stats::{StatsError, student_t_cdf, student_t_two_sided_p, welch_t_test};
 
 #[test]
 fn t_cdf_matches_known_quantiles() {
@@ -38,44 +36,6 @@ fn t_cdf_matches_known_quantiles() {
 }
 
 #[test]
-fn t_tail_matches_statrs() {
-    use statrs::distribution::{ContinuousCDF, StudentsT};
-    // statrs 0.19's two-sided tail, 2·F(−|t|) = I_{ν/(ν+t²)}(ν/2, ½) by the same continued fraction with
-    // other ln Γ constants. Measured: at most 4.2e-13 apart, 5e-12 relative, on this grid; tolerance
-    // 1e-12 absolute plus 2e-11 relative.
-    for df in [
-        0.5, 1.0, 1.3, 2.0, 2.7, 4.5, 6.2, 9.9, 15.5, 38.0, 100.0, 1000.0, 1e5,
-    ] {
-        let reference = StudentsT::new(0.0, 1.0, df).unwrap();
-        for i in 0..=200 {
-            let t = f64::from(i) * 0.05;
-            let p = student_t_two_sided_p(t, df).unwrap();
-            let expected = 2.0 * reference.cdf(-t);
-            assert!(
-                (p - expected).abs() <= 1e-12 + 2e-11 * expected,
-                "t = {t}, df = {df}: {p} vs statrs {expected}"
-            );
-        }
-    }
-}
-
-#[test]
-fn incomplete_beta_special_cases() {
-    // I_x(1, 1) = x, I_x(a, 1) = x^a, and the symmetry I_x(a, b) = 1 − I_{1−x}(b, a); 1e-13.
-    for x in [0.0, 0.1, 0.5, 0.93, 1.0] {
-        assert!((regularized_incomplete_beta(x, 1.0, 1.0).unwrap() - x).abs() < 1e-13);
-        let x_cubed = regularized_incomplete_beta(x, 3.0, 1.0).unwrap();
-        assert!((x_cubed - x.powi(3)).abs() < 1e-13);
-        let lhs = regularized_incomplete_beta(x, 2.5, 7.0).unwrap();
-        let rhs = 1.0 - regularized_incomplete_beta(1.0 - x, 7.0, 2.5).unwrap();
-        assert!((lhs - rhs).abs() < 1e-13);
-    }
-    assert!(regularized_incomplete_beta(1.5, 1.0, 1.0).is_err());
-    assert!(regularized_incomplete_beta(0.5, 0.0, 1.0).is_err());
-    assert!(student_t_two_sided_p(1.0, 0.0).is_err());
-}
-
-#[test]
 fn welch_matches_r_textbook_example() {
     // R's `t.test(ts1, ts2)` (Welch is R's default), as printed in a widely quoted worked example:
     // t = -1.8325, df = 17.9, p-value = 0.08356. Tolerances are half a unit of the last printed
@@ -99,8 +59,8 @@ fn welch_matches_r_textbook_example() {
 #[test]
 fn welch_matches_scipy() {
     // SciPy 1.17.1, `scipy.stats.ttest_ind(a, b, equal_var=False)` on these samples (the report's pinned fixture,
-    // crates/report/tests/pinned.rs). Tolerance 1e-9 relative on t, df and p: the continued fraction is converged to
-    // ~1e-14 and SciPy's to about the same.
+    // crates/report/tests/pinned.rs). Tolerance 1e-9 relative on t, df and p: statrs' and SciPy's incomplete-beta
+    // evaluations agree to ~1e-12, and the reports print p at 4 significant digits.
     // (a, b, t, df, p)
     type Case = (&'static [f64], &'static [f64], f64, f64, f64);
     let cases: [Case; 4] = [
