@@ -2,9 +2,9 @@
 
 use std::fmt::Write as _;
 
-use super::published::{self, CIM_ALGOS};
-use super::stats::{self, Bootstrap, Interval, StatsError, Welch};
-use super::table::Cells;
+use crate::paper::{self, CIM_ALGOS};
+use crate::table::Cells;
+use stats::{self, Bootstrap, Interval, StatsError, Welch};
 
 /// Significance level of every test in the report.
 pub const ALPHA: f64 = 0.05;
@@ -42,8 +42,8 @@ fn cell_interval(
 
 /// Scores normalised per task so that 0 is the paper's PPO-KL and 1 the paper's PPO-Clip mean.
 fn normalised(cells: &Cells, task: &str, algo: &str) -> Option<Vec<f64>> {
-    let kl = published::table3(task, "ppo-kl")?.mean;
-    let clip = published::table3(task, "ppo-clip")?.mean;
+    let kl = paper::table3(task, "ppo-kl")?.mean;
+    let clip = paper::table3(task, "ppo-clip")?.mean;
     Some(
         cells
             .get(task, algo)
@@ -61,6 +61,28 @@ fn fmt_interval(result: &Result<Interval, StatsError>) -> (String, String) {
             format!("[{:.3}, {:.3}]", i.lower, i.upper),
         ),
         Err(e) => ("—".into(), why_not(e)),
+    }
+}
+
+/// A p-value for stats.csv, at 4 significant digits: `0.6789`, `0.004298`, `1.000`, below 10⁻⁴ in scientific
+/// notation (`1.234e-5`), and `0` for 0. Four digits are far more than a test at α = 0.05 reads, and far fewer than
+/// where two careful evaluations of the t distribution differ (the ~12th), so the committed tables do not depend on
+/// which library computed the tail. (stats.md and verdicts.md print p at 4 decimals.)
+pub fn p_value_csv(p: f64) -> String {
+    if p == 0.0 || !p.is_finite() {
+        return p.to_string();
+    }
+    // The exponent after rounding to 4 significant digits (0.099996 rounds to 1.000e-1, not 9.9996e-2).
+    let scientific = format!("{p:.3e}");
+    let exponent: i32 = scientific
+        .split_once('e')
+        .and_then(|(_, e)| e.parse().ok())
+        .unwrap_or(0);
+    if exponent < -4 {
+        scientific
+    } else {
+        let decimals = usize::try_from(3 - exponent).unwrap_or(0);
+        format!("{p:.decimals$}")
     }
 }
 
@@ -109,8 +131,8 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
             let _ = writeln!(
                 md,
                 "| {} | {} | {} | {estimate} | {ci} |",
-                published::task_label(task),
-                published::algo_label(algo),
+                paper::task_label(task),
+                paper::algo_label(algo),
                 cell.n()
             );
             let (lo, hi, note) = match &result {
@@ -131,7 +153,7 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
     let paper_tasks: Vec<&String> = cells
         .tasks
         .iter()
-        .filter(|t| published::table3(t, "ppo-kl").is_some())
+        .filter(|t| paper::table3(t, "ppo-kl").is_some())
         .collect();
     if !paper_tasks.is_empty() {
         let _ = writeln!(md, "## Aggregate IQM over the paper's tasks\n");
@@ -143,7 +165,7 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
              these tasks has ≥ 2 seeds.\n",
             paper_tasks
                 .iter()
-                .map(|t| published::task_label(t))
+                .map(|t| paper::task_label(t))
                 .collect::<Vec<_>>()
                 .join(", ")
         );
@@ -175,7 +197,7 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
             let _ = writeln!(
                 md,
                 "| {} | {} | {estimate} | {ci} |",
-                published::algo_label(algo),
+                paper::algo_label(algo),
                 counts.join(" / ")
             );
             let (est, lo, hi, note) = match &result {
@@ -228,12 +250,18 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
                 let _ = writeln!(
                     md,
                     "| {} | {} | {} | {na} / {nb} | {row} |",
-                    published::task_label(task),
-                    published::algo_label(variant),
-                    published::algo_label(baseline)
+                    paper::task_label(task),
+                    paper::algo_label(variant),
+                    paper::algo_label(baseline)
                 );
                 let fields = match &result {
-                    Ok(w) => format!("{},{},{},{},", w.mean_difference, w.t, w.df, w.p),
+                    Ok(w) => format!(
+                        "{},{},{},{},",
+                        w.mean_difference,
+                        w.t,
+                        w.df,
+                        p_value_csv(w.p)
+                    ),
                     Err(e) => format!(",,,,{}", why_not(e)),
                 };
                 let _ = writeln!(
@@ -245,4 +273,25 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
     }
     md.push('\n');
     (md, csv)
+}
+
+#[cfg(test)]
+mod p_value_tests {
+    use super::p_value_csv;
+
+    #[test]
+    fn p_values_print_at_four_significant_digits() {
+        for (p, printed) in [
+            (0.6788760633652796, "0.6789"),
+            (0.004297769433477953, "0.004298"),
+            (0.012606160070690297, "0.01261"),
+            (0.099996, "0.1000"),
+            (1.0, "1.000"),
+            (0.00012344, "0.0001234"),
+            (0.000012345, "1.234e-5"),
+            (0.0, "0"),
+        ] {
+            assert_eq!(p_value_csv(p), printed, "p = {p}");
+        }
+    }
 }
