@@ -49,6 +49,18 @@ FRAME_SKIP = {
     "walker2d": 4,
     "ant": 5,
     "humanoid": 5,
+    "halfcheetah": 5,
+    "invertedpendulum": 2,
+    "inverteddoublependulum": 5,
+    "pusher": 5,
+    "humanoidstandup": 5,
+}
+
+# The project names each model after its task; Gymnasium's file names differ for three.
+REFERENCE_FILE = {
+    "halfcheetah": "half_cheetah.xml",
+    "invertedpendulum": "inverted_pendulum.xml",
+    "inverteddoublependulum": "inverted_double_pendulum.xml",
 }
 
 # Fields whose difference would be purely visual (rendering only). The brief allows
@@ -225,7 +237,7 @@ def main() -> int:
 
     failures = 0
     for task in args.tasks:
-        ref_path = os.path.join(reference, f"{task}.xml")
+        ref_path = os.path.join(reference, REFERENCE_FILE.get(task, f"{task}.xml"))
         our_path = os.path.join(args.assets, f"{task}.xml")
         with open(ref_path, "rb") as f:
             digest = hashlib.sha256(f.read()).hexdigest()[:16]

@@ -11,14 +11,27 @@
  * Build and run (from the repository root):
  *   cc -O1 -o /tmp/check_models_c tests/golden/check_models_c.c -lmujoco
  *   /tmp/check_models_c <reference dir> assets
- * Exit status 0 when all six pairs have no difference.
+ * Exit status 0 when all eleven pairs have no difference.
  */
 #include <mujoco/mujoco.h>
 #include <mujoco/mjxmacro.h>
 #include <stdio.h>
 #include <string.h>
 
-static const char *TASKS[] = {"swimmer", "reacher", "hopper", "walker2d", "ant", "humanoid"};
+/* {project model (assets/<name>.xml), Gymnasium's file name}: three of the eleven differ. */
+static const char *TASKS[][2] = {
+    {"swimmer", "swimmer"},
+    {"reacher", "reacher"},
+    {"hopper", "hopper"},
+    {"walker2d", "walker2d"},
+    {"ant", "ant"},
+    {"humanoid", "humanoid"},
+    {"halfcheetah", "half_cheetah"},
+    {"invertedpendulum", "inverted_pendulum"},
+    {"inverteddoublependulum", "inverted_double_pendulum"},
+    {"pusher", "pusher"},
+    {"humanoidstandup", "humanoidstandup"},
+};
 
 static mjModel *load(const char *path) {
   char error[1000] = "";
@@ -90,15 +103,15 @@ int main(int argc, char **argv) {
   int failures = 0;
   for (size_t i = 0; i < sizeof(TASKS) / sizeof(TASKS[0]); i++) {
     char ref_path[4096], our_path[4096];
-    snprintf(ref_path, sizeof(ref_path), "%s/%s.xml", argv[1], TASKS[i]);
-    snprintf(our_path, sizeof(our_path), "%s/%s.xml", argv[2], TASKS[i]);
+    snprintf(ref_path, sizeof(ref_path), "%s/%s.xml", argv[1], TASKS[i][1]);
+    snprintf(our_path, sizeof(our_path), "%s/%s.xml", argv[2], TASKS[i][0]);
     mjModel *ref = load(ref_path), *ours = load(our_path);
     if (!ref || !ours) {
       failures++;
     } else {
       int n_fields = 0;
       int differences = compare(ref, ours, &n_fields);
-      printf("[%s] %d mjModel fields compared: %d differences\n", TASKS[i], n_fields, differences);
+      printf("[%s] %d mjModel fields compared: %d differences\n", TASKS[i][0], n_fields, differences);
       failures += differences;
     }
     if (ref) mj_deleteModel(ref);

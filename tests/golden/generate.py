@@ -47,9 +47,11 @@ SEEDS = (0, 7)
 # Action range scale per seed: 1.0 stays inside the bounds, 1.5 pushes beyond them.
 ACTION_SCALE = {0: 1.0, 7: 1.5}
 
-# task -> (gym id, constructor kwargs, steps). 80 steps everywhere: contacts appear
-# within the first steps for hopper, walker2d, ant and humanoid, and the twelve files
-# stay near 2 MB in total (Humanoid's 376-dim observation makes its files the largest).
+# task -> (gym id, constructor kwargs, steps). 80 steps for all but Pusher: contacts
+# appear within the first steps for hopper, walker2d, ant, humanoid, halfcheetah and
+# humanoidstandup, and the files stay small (the 376-dim observations of Humanoid and
+# HumanoidStandup make theirs the largest). Pusher's trace is its whole 100-step episode
+# (its registered max_episode_steps).
 TASKS = {
     "swimmer": ("Swimmer-v4", {}, 80),
     "reacher": ("Reacher-v4", {}, 80),
@@ -57,6 +59,11 @@ TASKS = {
     "walker2d": ("Walker2d-v4", {}, 80),
     "ant": ("Ant-v4", {"use_contact_forces": True}, 80),
     "humanoid": ("Humanoid-v4", {}, 80),
+    "halfcheetah": ("HalfCheetah-v4", {}, 80),
+    "invertedpendulum": ("InvertedPendulum-v4", {}, 80),
+    "inverteddoublependulum": ("InvertedDoublePendulum-v4", {}, 80),
+    "pusher": ("Pusher-v4", {}, 100),
+    "humanoidstandup": ("HumanoidStandup-v4", {}, 80),
 }
 
 
