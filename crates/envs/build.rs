@@ -10,8 +10,18 @@ use std::fmt::Write as _;
 use std::fs;
 use std::path::PathBuf;
 
-const TASKS: [&str; 6] = [
-    "swimmer", "reacher", "hopper", "walker2d", "ant", "humanoid",
+const TASKS: [&str; 11] = [
+    "swimmer",
+    "reacher",
+    "hopper",
+    "walker2d",
+    "ant",
+    "humanoid",
+    "halfcheetah",
+    "invertedpendulum",
+    "inverteddoublependulum",
+    "pusher",
+    "humanoidstandup",
 ];
 
 fn main() {

@@ -1,4 +1,4 @@
-//! Environment steps per second for each MuJoCo task next to the raw
+//! Environment steps per second for each MuJoCo task (the whole v4 suite, `Task::SUITE`) next to the raw
 //! `mj_step` rate on the same model (÷ frame_skip), measured in the same run.
 //!
 //! Both loops replay the same 200-step episode from the same initial state
@@ -117,7 +117,7 @@ impl RawLoop {
 }
 
 fn bench_steps(c: &mut Criterion) {
-    for task in Task::MUJOCO {
+    for task in Task::SUITE {
         let fx = fixture(task);
         let mut group = c.benchmark_group(task.name());
         let mut env = EnvLoop::new(task, &fx);
@@ -143,7 +143,7 @@ fn print_ratios() {
         "| task | env steps/s | raw mj_step/s ÷ frame_skip | ratio (median of {PAIRS} pairs) |"
     );
     println!("|---|---|---|---|");
-    for task in Task::MUJOCO {
+    for task in Task::SUITE {
         let fx = fixture(task);
         let mut env = EnvLoop::new(task, &fx);
         let mut raw = RawLoop::new(&fx);

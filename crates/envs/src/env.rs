@@ -92,10 +92,11 @@ pub struct RewardTerms {
     pub healthy: f64,
     /// Control cost (positive; subtracted).
     pub ctrl_cost: f64,
-    /// Contact cost (positive; subtracted). Ant only.
+    /// Contact cost (positive; subtracted): Ant's, and HumanoidStandup's impact cost.
     pub contact_cost: f64,
     /// Any other signed term: Reacher's `−distance`, Pendulum's
-    /// `−(θ² + 0.1·θ̇²)`.
+    /// `−(θ² + 0.1·θ̇²)`, InvertedDoublePendulum's `−(distance + velocity penalties)`,
+    /// Pusher's `reward_dist + 0.5·reward_near`, HumanoidStandup's `qpos[2]/timestep`.
     pub other: f64,
 }
 

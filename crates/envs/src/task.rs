@@ -7,7 +7,8 @@ use serde::{Deserialize, Serialize};
 
 use crate::{Env, EnvError, Pendulum, TimeLimit};
 
-/// The registered tasks. Names are lowercase (`"hopper"`, `"walker2d"`, ...).
+/// The registered tasks. Names are lowercase (`"hopper"`, `"walker2d"`, `"halfcheetah"`, ...): Gymnasium's id without
+/// its version, lowercased, with no separators.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Task {
@@ -25,6 +26,16 @@ pub enum Task {
     Humanoid,
     /// Pendulum-v1 (pure Rust).
     Pendulum,
+    /// HalfCheetah-v4 (MuJoCo; not in the paper).
+    HalfCheetah,
+    /// InvertedPendulum-v4 (MuJoCo; not in the paper).
+    InvertedPendulum,
+    /// InvertedDoublePendulum-v4 (MuJoCo; not in the paper).
+    InvertedDoublePendulum,
+    /// Pusher-v4 (MuJoCo; not in the paper).
+    Pusher,
+    /// HumanoidStandup-v4 (MuJoCo; not in the paper).
+    HumanoidStandup,
 }
 
 /// Facts about a task (Gymnasium 0.29.1's registration and sources).
@@ -46,11 +57,14 @@ pub struct TaskSpec {
     pub dt: f64,
     /// Whether the task needs the `mujoco` feature.
     pub needs_mujoco: bool,
+    /// Whether the paper evaluates the task (its Table 1: the six MuJoCo tasks from Swimmer to Humanoid).
+    pub in_paper: bool,
 }
 
 impl Task {
-    /// Every task, in registry order.
-    pub const ALL: [Task; 7] = [
+    /// Every task, in registry order: the paper's six, Pendulum, then the rest of Gymnasium's v4 MuJoCo suite. The
+    /// order of the first seven is the one grids were sharded by, so new tasks go at the end.
+    pub const ALL: [Task; 12] = [
         Task::Swimmer,
         Task::Reacher,
         Task::Hopper,
@@ -58,27 +72,39 @@ impl Task {
         Task::Ant,
         Task::Humanoid,
         Task::Pendulum,
+        Task::HalfCheetah,
+        Task::InvertedPendulum,
+        Task::InvertedDoublePendulum,
+        Task::Pusher,
+        Task::HumanoidStandup,
     ];
 
-    /// The six MuJoCo tasks: those of [`Task::ALL`] whose spec `needs_mujoco`, in registry order. Derived rather than
-    /// listed, so that a task is registered in one list; a MuJoCo task added there fails the build here until the
-    /// length is raised.
-    pub const MUJOCO: [Task; 6] = {
-        let mut mujoco = [Task::Pendulum; 6];
+    /// The paper's six MuJoCo tasks, in the order of its Table 1: those of [`Task::ALL`] whose spec is `in_paper`.
+    /// Derived rather than listed, so that a task is registered in one list; a paper task added there fails the
+    /// build here until the length is raised.
+    pub const MUJOCO: [Task; 6] = Task::mujoco_tasks(true);
+
+    /// Gymnasium's whole v4 MuJoCo suite: every task of [`Task::ALL`] whose spec `needs_mujoco`, in registry order
+    /// (the paper's six first). Derived like [`Task::MUJOCO`].
+    pub const SUITE: [Task; 11] = Task::mujoco_tasks(false);
+
+    /// The MuJoCo tasks of [`Task::ALL`] (only those `in_paper` if `paper_only`), in registry order; a
+    /// compile-time error when there are not exactly `N` of them.
+    const fn mujoco_tasks<const N: usize>(paper_only: bool) -> [Task; N] {
+        let mut selected = [Task::Pendulum; N];
         let (mut from, mut to) = (0, 0);
         while from < Task::ALL.len() {
-            if Task::ALL[from].spec().needs_mujoco {
-                mujoco[to] = Task::ALL[from];
+            let spec = Task::ALL[from].spec();
+            if spec.needs_mujoco && (spec.in_paper || !paper_only) {
+                assert!(to < N, "more tasks match than the constant's length");
+                selected[to] = Task::ALL[from];
                 to += 1;
             }
             from += 1;
         }
-        assert!(
-            to == mujoco.len(),
-            "Task::MUJOCO's length is not the number of MuJoCo tasks in Task::ALL"
-        );
-        mujoco
-    };
+        assert!(to == N, "fewer tasks match than the constant's length");
+        selected
+    }
 
     /// The MuJoCo version this task runs on, read from the linked library (`2.2.2` with Debian's libmujoco-dev),
     /// `none` for the pure-Rust Pendulum, and `unavailable` for a MuJoCo task in a build without the `mujoco`
@@ -113,6 +139,14 @@ impl Task {
                 frame_skip,
                 dt,
                 needs_mujoco: true,
+                in_paper: true,
+            }
+        }
+        /// A MuJoCo task of Gymnasium's v4 suite that the paper does not evaluate.
+        const fn suite(spec: TaskSpec) -> TaskSpec {
+            TaskSpec {
+                in_paper: false,
+                ..spec
             }
         }
         match self {
@@ -122,6 +156,35 @@ impl Task {
             Task::Walker2d => mj("walker2d", "Walker2d-v4", 17, 6, 1000, 4, 0.008),
             Task::Ant => mj("ant", "Ant-v4", 111, 8, 1000, 5, 0.05),
             Task::Humanoid => mj("humanoid", "Humanoid-v4", 376, 17, 1000, 5, 0.015),
+            Task::HalfCheetah => suite(mj("halfcheetah", "HalfCheetah-v4", 17, 6, 1000, 5, 0.05)),
+            Task::InvertedPendulum => suite(mj(
+                "invertedpendulum",
+                "InvertedPendulum-v4",
+                4,
+                1,
+                1000,
+                2,
+                0.04,
+            )),
+            Task::InvertedDoublePendulum => suite(mj(
+                "inverteddoublependulum",
+                "InvertedDoublePendulum-v4",
+                11,
+                1,
+                1000,
+                5,
+                0.05,
+            )),
+            Task::Pusher => suite(mj("pusher", "Pusher-v4", 23, 7, 100, 5, 0.05)),
+            Task::HumanoidStandup => suite(mj(
+                "humanoidstandup",
+                "HumanoidStandup-v4",
+                376,
+                17,
+                1000,
+                5,
+                0.015,
+            )),
             Task::Pendulum => TaskSpec {
                 name: "pendulum",
                 gym_id: "Pendulum-v1",
@@ -131,6 +194,7 @@ impl Task {
                 frame_skip: 1,
                 dt: Pendulum::DT,
                 needs_mujoco: false,
+                in_paper: false,
             },
         }
     }

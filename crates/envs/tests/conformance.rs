@@ -39,6 +39,16 @@ fn tolerance(task: Task) -> (f64, f64) {
         // 4× the measured 4.6e-9: below the f32 round trip's 6e-8.
         Task::Ant => (2e-8, 1e-6),
         Task::Humanoid => (2e-10, 1e-12),
+        // The five tasks beyond the paper (measured on MuJoCo 2.2.2, seeds 0 and 7): every observation is bit-identical
+        // (deviation 0); the rewards and info of HalfCheetah (≤ 6.6e-8 and 8.5e-8) and Pusher (≤ 1.1e-7 and 1.6e-7)
+        // differ by Gymnasium's float32 sum of squares of the float32 action, which this crate sums in float64;
+        // InvertedPendulum and InvertedDoublePendulum rewards are bit-identical, HumanoidStandup's too (its info to
+        // 3.3e-16: NumPy's pairwise sum over the 84 cfrc_ext entries against a sequential one).
+        Task::HalfCheetah => (1e-12, 4e-7),
+        Task::InvertedPendulum => (1e-12, 1e-12),
+        Task::InvertedDoublePendulum => (1e-12, 1e-12),
+        Task::Pusher => (1e-12, 1e-6),
+        Task::HumanoidStandup => (1e-12, 1e-12),
         Task::Pendulum => unreachable!("Pendulum has no golden trace"),
     }
 }
@@ -248,4 +258,29 @@ fn ant_matches_gymnasium() {
 #[test]
 fn humanoid_matches_gymnasium() {
     conform(Task::Humanoid, true);
+}
+
+#[test]
+fn halfcheetah_matches_gymnasium() {
+    conform(Task::HalfCheetah, true);
+}
+
+#[test]
+fn invertedpendulum_matches_gymnasium() {
+    conform(Task::InvertedPendulum, false);
+}
+
+#[test]
+fn inverteddoublependulum_matches_gymnasium() {
+    conform(Task::InvertedDoublePendulum, false);
+}
+
+#[test]
+fn pusher_matches_gymnasium() {
+    conform(Task::Pusher, true);
+}
+
+#[test]
+fn humanoidstandup_matches_gymnasium() {
+    conform(Task::HumanoidStandup, true);
 }

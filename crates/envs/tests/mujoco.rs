@@ -10,12 +10,17 @@ use envs::{Env, EnvError, Instability, Task};
 
 #[test]
 fn spaces_have_the_task_dimensions_and_ctrl_ranges() {
-    for task in Task::MUJOCO {
+    for task in Task::SUITE {
         let env = envs::make(task).unwrap();
         let spec = task.spec();
         assert_eq!(env.observation_space().dim(), spec.obs_dim, "{task}");
         assert_eq!(env.action_space().dim(), spec.act_dim, "{task}");
-        let bound = if task == Task::Humanoid { 0.4 } else { 1.0 };
+        let bound = match task {
+            Task::Humanoid | Task::HumanoidStandup => 0.4,
+            Task::InvertedPendulum => 3.0,
+            Task::Pusher => 2.0,
+            _ => 1.0,
+        };
         assert!(
             env.action_space().high().iter().all(|&h| h == bound),
             "{task}"
@@ -29,7 +34,7 @@ fn spaces_have_the_task_dimensions_and_ctrl_ranges() {
 
 #[test]
 fn reset_is_seeded_and_noise_is_bounded() {
-    for task in Task::MUJOCO {
+    for task in Task::SUITE {
         let mut env = MujocoEnv::new(task).unwrap();
         let a = env.reset(Some(5)).to_vec();
         let state_a = env.get_state();
@@ -42,10 +47,11 @@ fn reset_is_seeded_and_noise_is_bounded() {
         );
         let qpos0 = env.data().model().qpos0().to_vec();
         let scale = match task {
-            Task::Swimmer | Task::Ant => 0.1,
+            Task::Swimmer | Task::Ant | Task::HalfCheetah | Task::InvertedDoublePendulum => 0.1,
             Task::Reacher => 0.2, // the goal entries are drawn from U(±0.2)
+            Task::Pusher => 0.3,  // the object's x offset is drawn from U(−0.3, 0)
             Task::Hopper | Task::Walker2d => 5e-3,
-            Task::Humanoid => 1e-2,
+            Task::Humanoid | Task::HumanoidStandup | Task::InvertedPendulum => 1e-2,
             Task::Pendulum => unreachable!(),
         };
         for (q, q0) in state_a.qpos.iter().zip(&qpos0) {
@@ -55,6 +61,17 @@ fn reset_is_seeded_and_noise_is_bounded() {
             let goal = &state_a.qpos[2..4];
             assert!(goal[0].hypot(goal[1]) < 0.2);
             assert_eq!(&state_a.qvel[2..4], &[0.0, 0.0]);
+        }
+        if task == Task::Pusher {
+            // The arm starts exactly at qpos0; the object lies in [−0.3, 0] × [−0.2, 0.2], more than 0.17 from the
+            // goal, which stays at offset 0; the object and goal do not move; the arm's velocities are U(±0.005).
+            let (qpos, qvel) = (&state_a.qpos, &state_a.qvel);
+            assert_eq!(&qpos[..7], &qpos0[..7]);
+            assert!((-0.3..=0.0).contains(&qpos[7]) && (-0.2..=0.2).contains(&qpos[8]));
+            assert!(qpos[7].hypot(qpos[8]) > 0.17);
+            assert_eq!(&qpos[9..], &[0.0, 0.0]);
+            assert_eq!(&qvel[7..], &[0.0; 4]);
+            assert!(qvel[..7].iter().all(|v| v.abs() <= 0.005 && *v != 0.0));
         }
     }
 }
@@ -222,7 +239,7 @@ fn environments_sharing_a_model_run_on_threads_deterministically() {
 
 #[test]
 fn reward_terms_recombine_into_the_reward() {
-    for task in Task::MUJOCO {
+    for task in Task::SUITE {
         let mut env = envs::make(task).unwrap();
         env.reset(Some(2));
         let n = env.action_space().dim();

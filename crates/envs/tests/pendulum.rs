@@ -150,7 +150,8 @@ fn task_names_round_trip_and_unknown_names_list_the_valid_ones() {
     let err = "Hopper".parse::<Task>().unwrap_err();
     assert_eq!(
         err.to_string(),
-        "unknown task \"Hopper\"; valid tasks: swimmer, reacher, hopper, walker2d, ant, humanoid, pendulum"
+        "unknown task \"Hopper\"; valid tasks: swimmer, reacher, hopper, walker2d, ant, humanoid, pendulum, \
+         halfcheetah, invertedpendulum, inverteddoublependulum, pusher, humanoidstandup"
     );
 }
 
@@ -165,7 +166,17 @@ fn task_facts_match_the_gymnasium_table() {
         (Task::Ant, 111, 8, 1000, 5),
         (Task::Humanoid, 376, 17, 1000, 5),
         (Task::Pendulum, 3, 1, 200, 1),
+        (Task::HalfCheetah, 17, 6, 1000, 5),
+        (Task::InvertedPendulum, 4, 1, 1000, 2),
+        (Task::InvertedDoublePendulum, 11, 1, 1000, 5),
+        (Task::Pusher, 23, 7, 100, 5),
+        (Task::HumanoidStandup, 376, 17, 1000, 5),
     ];
+    assert_eq!(
+        table.len(),
+        Task::ALL.len(),
+        "every registered task is in the table"
+    );
     for (task, obs, act, max_steps, frame_skip) in table {
         let spec = task.spec();
         assert_eq!(

@@ -44,6 +44,19 @@ const ANT: &[Condition] = &[
 /// Humanoid-v4: strict; 1.0 < qpos[2] < 2.0.
 const HUMANOID: &[Condition] = &[("z low", |q, _| 1.0 < q[2]), ("z high", |q, _| q[2] < 2.0)];
 
+/// InvertedPendulum-v4: every observation entry (qpos ‖ qvel) finite and |qpos[1]| ≤ 0.2 (terminated when > 0.2).
+const INVERTED_PENDULUM: &[Condition] = &[
+    ("finite", |q, v| q.iter().chain(v).all(|x| x.is_finite())),
+    ("angle", |q, _| q[1].abs() <= 0.2),
+];
+
+/// InvertedDoublePendulum-v4: the tip's height y > 1 (terminated when y ≤ 1). Gymnasium reads y from `site_xpos`,
+/// the last substep's kinematics; the cases stay far enough from 1 that the tip height of the post-step qpos
+/// (cart on the rail at z = 0, two 0.6 m poles) decides the same way.
+const INVERTED_DOUBLE_PENDULUM: &[Condition] = &[("tip above 1", |q, _| {
+    0.6 * q[1].cos() + 0.6 * (q[1] + q[2]).cos() > 1.0
+})];
+
 /// Sets (qpos, qvel), steps once with a zero action, and checks `terminated` against the formula;
 /// `failing` is the condition the case must decide (`None`: healthy).
 fn check(task: Task, conditions: &[Condition], qpos: &[f64], qvel: &[f64], failing: Option<&str>) {
@@ -155,6 +168,95 @@ fn humanoid_each_condition() {
 }
 
 #[test]
+fn invertedpendulum_each_condition() {
+    let q0 = [0.0, 0.0];
+    let v0 = [0.0, 0.0];
+    let t = Task::InvertedPendulum;
+    check(t, INVERTED_PENDULUM, &q0, &v0, None);
+    // The pole falls further in one 0.04 s step, by about 3e-3 rad from 0.15 at rest.
+    check(t, INVERTED_PENDULUM, &[0.0, 0.25], &v0, Some("angle"));
+    check(t, INVERTED_PENDULUM, &[0.0, -0.25], &v0, Some("angle"));
+    check(t, INVERTED_PENDULUM, &[0.0, 0.15], &v0, None);
+    check(t, INVERTED_PENDULUM, &[0.0, -0.15], &v0, None);
+    // The cart's position and speed play no part.
+    check(t, INVERTED_PENDULUM, &[0.9, 0.0], &[2.0, 0.0], None);
+}
+
+#[test]
+fn inverteddoublependulum_each_condition() {
+    let q0 = [0.0, 0.0, 0.0];
+    let v0 = [0.0, 0.0, 0.0];
+    let t = Task::InvertedDoublePendulum;
+    let c = INVERTED_DOUBLE_PENDULUM;
+    check(t, c, &q0, &v0, None);
+    // First pole tilted 0.8 rad either way: tip at 1.2·cos 0.8 ≈ 0.84; 0.5 rad: ≈ 1.05.
+    check(t, c, &[0.0, 0.8, 0.0], &v0, Some("tip above 1"));
+    check(t, c, &[0.0, -0.8, 0.0], &v0, Some("tip above 1"));
+    check(t, c, &[0.0, 0.5, 0.0], &v0, None);
+    // Second pole folded 1.2 rad on an upright first: tip at 0.6 + 0.6·cos 1.2 ≈ 0.82.
+    check(t, c, &[0.0, 0.0, 1.2], &v0, Some("tip above 1"));
+    // Far along the rail and fast, upright: healthy.
+    check(t, c, &[0.8, 0.0, 0.0], &[3.0, 0.0, 0.0], None);
+}
+
+/// Gymnasium's `np.isfinite(ob)` branch of InvertedPendulum (and the finite-state requirement every task has) is
+/// decided by the env's instability check before the task's formula runs: a velocity beyond MuJoCo's 1e10 makes it
+/// warn and reset its data, and the step ends the episode, flagged, with the last finite observation.
+#[test]
+fn a_non_finite_state_ends_the_pendulums_episodes() {
+    for (task, qvel) in [
+        (Task::InvertedPendulum, vec![0.0, 1e12]),
+        (Task::InvertedDoublePendulum, vec![0.0, 0.0, 1e12]),
+    ] {
+        let mut env = MujocoEnv::new(task).unwrap();
+        let qpos = vec![0.0; qvel.len()];
+        let before = env.set_state(&qpos, &qvel).unwrap().to_vec();
+        let step = env.step(&[0.0]).unwrap();
+        assert!(step.terminated, "{task}");
+        assert_eq!(
+            step.info.unstable,
+            Some(envs::Instability::BadQvel),
+            "{task}"
+        );
+        assert_eq!(step.obs, before.as_slice(), "{task}");
+        assert!(step.obs.iter().all(|v| v.is_finite()), "{task}");
+    }
+}
+
+#[test]
+fn halfcheetah_pusher_and_humanoidstandup_never_terminate() {
+    // None has a health test. HalfCheetah flipped onto its back (rooty = π) and thrown upwards, Pusher's object far
+    // from its goal, HumanoidStandup standing at Humanoid's 1.4 m (where Humanoid would be healthy) and lying at its
+    // own 0.105 m: 200 steps at the upper action bound each, none terminated.
+    let mut standing = vec![0.0; 24];
+    (standing[2], standing[3]) = (1.4, 1.0);
+    let mut lying = standing.clone();
+    lying[2] = 0.105;
+    let mut pusher = vec![0.0; 11];
+    (pusher[7], pusher[8]) = (-0.3, 0.2);
+    let cases = [
+        (
+            Task::HalfCheetah,
+            vec![0.0, 0.5, std::f64::consts::PI, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            vec![2.0, 3.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+        ),
+        (Task::Pusher, pusher, vec![0.0; 11]),
+        (Task::HumanoidStandup, standing, vec![0.0; 23]),
+        (Task::HumanoidStandup, lying, vec![0.0; 23]),
+    ];
+    for (task, qpos, qvel) in cases {
+        let mut env = MujocoEnv::new(task).unwrap();
+        env.set_state(&qpos, &qvel).unwrap();
+        let high = env.action_space().high().to_vec();
+        for t in 0..200 {
+            let step = env.step(&high).unwrap();
+            assert!(step.info.unstable.is_none(), "{task}: step {t} unstable");
+            assert!(!step.terminated && !step.truncated, "{task}: step {t}");
+        }
+    }
+}
+
+#[test]
 fn swimmer_and_reacher_never_terminate() {
     // Neither has a healthy test: far-off positions and fast joints run on. (Joints beyond their
     // limits or velocities of 80 make MuJoCo warn, which ends any task through the instability path:
@@ -182,14 +284,7 @@ fn swimmer_and_reacher_never_terminate() {
 #[test]
 fn time_limit_truncates_at_the_cap_and_keeps_terminated_separate() {
     // Gymnasium's TimeLimit: truncated = elapsed ≥ max_episode_steps, whatever `terminated` says.
-    for task in [
-        Task::Swimmer,
-        Task::Reacher,
-        Task::Hopper,
-        Task::Walker2d,
-        Task::Ant,
-        Task::Humanoid,
-    ] {
+    for task in Task::SUITE {
         let mut env = TimeLimit::new(MujocoEnv::new(task).unwrap(), 3).unwrap();
         env.reset(Some(1));
         let zeros = vec![0.0; env.action_space().dim()];
@@ -216,7 +311,8 @@ fn time_limit_truncates_at_the_cap_and_keeps_terminated_separate() {
 #[test]
 fn gymnasium_registered_horizons() {
     // gymnasium/envs/__init__.py (0.29.1): max_episode_steps 1000 for Swimmer-, Hopper-, Walker2d-,
-    // Ant- and Humanoid-v4, 50 for Reacher-v4, 200 for Pendulum-v1.
+    // Ant-, Humanoid-, HalfCheetah-, InvertedPendulum-, InvertedDoublePendulum- and HumanoidStandup-v4,
+    // 50 for Reacher-v4, 100 for Pusher-v4, 200 for Pendulum-v1.
     for (task, steps) in [
         (Task::Swimmer, 1000),
         (Task::Reacher, 50),
@@ -225,6 +321,11 @@ fn gymnasium_registered_horizons() {
         (Task::Ant, 1000),
         (Task::Humanoid, 1000),
         (Task::Pendulum, 200),
+        (Task::HalfCheetah, 1000),
+        (Task::InvertedPendulum, 1000),
+        (Task::InvertedDoublePendulum, 1000),
+        (Task::Pusher, 100),
+        (Task::HumanoidStandup, 1000),
     ] {
         assert_eq!(task.spec().max_episode_steps, steps, "{task}");
     }
@@ -233,4 +334,9 @@ fn gymnasium_registered_horizons() {
     env.reset(Some(0));
     let first = (1..=1001).find(|_| env.step(&[0.0, 0.0]).unwrap().truncated);
     assert_eq!(first, Some(1000));
+    // Pusher truncates on step 100.
+    let mut env = envs::make(Task::Pusher).unwrap();
+    env.reset(Some(0));
+    let first = (1..=101).find(|_| env.step(&[0.0; 7]).unwrap().truncated);
+    assert_eq!(first, Some(100));
 }

@@ -86,17 +86,22 @@ impl MujocoTask for Humanoid {
     }
 
     fn write_obs(&self, data: &Data, obs: &mut [f64]) {
-        let mut at = 0;
-        for block in [
-            &data.qpos()[2..],
-            data.qvel(),
-            data.cinert(),
-            data.cvel(),
-            data.qfrc_actuator(),
-            data.cfrc_ext(),
-        ] {
-            obs[at..at + block.len()].copy_from_slice(block);
-            at += block.len();
-        }
+        write_obs(data, obs);
+    }
+}
+
+/// The 376-entry observation of Humanoid-v4, which HumanoidStandup-v4 shares.
+pub(crate) fn write_obs(data: &Data, obs: &mut [f64]) {
+    let mut at = 0;
+    for block in [
+        &data.qpos()[2..],
+        data.qvel(),
+        data.cinert(),
+        data.cvel(),
+        data.qfrc_actuator(),
+        data.cfrc_ext(),
+    ] {
+        obs[at..at + block.len()].copy_from_slice(block);
+        at += block.len();
     }
 }

@@ -17,9 +17,14 @@
 mod sim;
 
 mod ant;
+mod halfcheetah;
 mod hopper;
 mod humanoid;
+mod humanoidstandup;
+mod inverteddoublependulum;
+mod invertedpendulum;
 mod planar;
+mod pusher;
 mod reacher;
 mod swimmer;
 mod walker2d;
@@ -49,6 +54,11 @@ pub fn embedded_model_xml(task: Task) -> Result<&'static str, EnvError> {
         Task::Walker2d => assets::WALKER2D_XML,
         Task::Ant => assets::ANT_XML,
         Task::Humanoid => assets::HUMANOID_XML,
+        Task::HalfCheetah => assets::HALFCHEETAH_XML,
+        Task::InvertedPendulum => assets::INVERTEDPENDULUM_XML,
+        Task::InvertedDoublePendulum => assets::INVERTEDDOUBLEPENDULUM_XML,
+        Task::Pusher => assets::PUSHER_XML,
+        Task::HumanoidStandup => assets::HUMANOIDSTANDUP_XML,
         Task::Pendulum => {
             return Err(EnvError::ModelLoad {
                 origin: "pendulum".into(),
@@ -151,7 +161,8 @@ pub(crate) fn sum_of_squares(values: &[f64]) -> f64 {
     values.iter().map(|a| a * a).sum()
 }
 
-/// Reset noise of Swimmer, Hopper, Walker2d and Humanoid: U(±scale) on every qpos entry, then on every qvel entry.
+/// Reset noise of Swimmer, Hopper, Walker2d, Humanoid, InvertedPendulum and HumanoidStandup: U(±scale) on every qpos
+/// entry, then on every qvel entry.
 pub(crate) fn uniform_noise(rng: &mut EnvRng, scale: f64, qpos: &mut [f64], qvel: &mut [f64]) {
     for v in qpos.iter_mut().chain(qvel.iter_mut()) {
         *v += rng.uniform(-scale, scale);
@@ -195,7 +206,7 @@ impl XyMotion {
     }
 }
 
-/// One of the six Gymnasium v4 MuJoCo tasks, unwrapped (no time limit).
+/// One of the eleven Gymnasium v4 MuJoCo tasks, unwrapped (no time limit).
 ///
 /// Created with [`MujocoEnv::new`] (the project's embedded model) or
 /// [`MujocoEnv::with_model`] (a model of your own with the same structure).
@@ -233,6 +244,23 @@ impl MujocoEnv {
             Task::Walker2d => (Box::new(walker2d::Walker2d::new()), walker2d::SIZES),
             Task::Ant => (Box::new(ant::Ant::new(&model)?), ant::SIZES),
             Task::Humanoid => (Box::new(humanoid::Humanoid::new(&model)), humanoid::SIZES),
+            Task::HalfCheetah => (
+                Box::new(halfcheetah::HalfCheetah::new()),
+                halfcheetah::SIZES,
+            ),
+            Task::InvertedPendulum => (
+                Box::new(invertedpendulum::InvertedPendulum::new()),
+                invertedpendulum::SIZES,
+            ),
+            Task::InvertedDoublePendulum => (
+                Box::new(inverteddoublependulum::InvertedDoublePendulum::new(&model)?),
+                inverteddoublependulum::SIZES,
+            ),
+            Task::Pusher => (Box::new(pusher::Pusher::new(&model)?), pusher::SIZES),
+            Task::HumanoidStandup => (
+                Box::new(humanoidstandup::HumanoidStandup::new(&model)),
+                humanoidstandup::SIZES,
+            ),
             Task::Pendulum => {
                 return Err(EnvError::ModelLoad {
                     origin: "pendulum".into(),

@@ -213,6 +213,10 @@ impl Model {
     pub fn nbody(&self) -> usize {
         self.raw().nbody as usize
     }
+    /// Number of sites (`nsite`).
+    pub fn nsite(&self) -> usize {
+        self.raw().nsite as usize
+    }
     /// Physics timestep in seconds (`opt.timestep`).
     pub fn timestep(&self) -> f64 {
         self.raw().opt.timestep
@@ -440,6 +444,16 @@ impl Data {
     pub fn qfrc_actuator(&self) -> &[f64] {
         // SAFETY: qfrc_actuator has nv entries.
         unsafe { self.slice(self.raw().qfrc_actuator, self.model.nv()) }
+    }
+    /// Site positions (`site_xpos`, nsite × 3).
+    pub fn site_xpos(&self) -> &[f64] {
+        // SAFETY: site_xpos has nsite × 3 entries.
+        unsafe { self.slice(self.raw().site_xpos, 3 * self.model.nsite()) }
+    }
+    /// Constraint forces in joint space (`qfrc_constraint`, nv).
+    pub fn qfrc_constraint(&self) -> &[f64] {
+        // SAFETY: qfrc_constraint has nv entries.
+        unsafe { self.slice(self.raw().qfrc_constraint, self.model.nv()) }
     }
     /// Com-based external forces (`cfrc_ext`, nbody × 6, [torque 3, force 3]).
     pub fn cfrc_ext(&self) -> &[f64] {
