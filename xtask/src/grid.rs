@@ -217,9 +217,17 @@ mod tests {
             ["ppo-kl", "ppo-clip", "ppo-cim", "ppo-cim-1", "ppo-cim-2"]
         );
         assert_eq!(BASELINES, ["random", "zero"]);
-        let mut with_pendulum = PAPER_TASKS.to_vec();
-        with_pendulum.push("pendulum");
-        assert_eq!(valid_tasks(), with_pendulum);
+        // Every registered task is accepted: the paper's six, Pendulum, then the rest of Gymnasium's v4 suite.
+        let mut registered = PAPER_TASKS.to_vec();
+        registered.extend([
+            "pendulum",
+            "halfcheetah",
+            "invertedpendulum",
+            "inverteddoublependulum",
+            "pusher",
+            "humanoidstandup",
+        ]);
+        assert_eq!(valid_tasks(), registered);
     }
 
     #[test]
