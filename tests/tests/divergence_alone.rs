@@ -1,6 +1,6 @@
 //! `divergence` is meant to be depended on alone (no MuJoCo, no networks), and `runs` (the run-folder contract) is
-//! meant to be read without `agents`, `nn` or MuJoCo: their normal dependencies must not include any other
-//! workspace crate.
+//! meant to be read without `agents`, `nn` or MuJoCo: their normal dependencies include no other workspace crate
+//! (`runs` none but `durable`, the one atomic write, which depends on nothing).
 
 use workspace_tests::workspace_dependencies;
 
@@ -10,8 +10,9 @@ fn divergence_depends_on_no_other_workspace_crate() {
 }
 
 #[test]
-fn runs_depends_on_no_other_workspace_crate() {
-    assert_eq!(workspace_dependencies("runs"), Vec::<String>::new());
+fn runs_depends_on_no_other_workspace_crate_but_the_atomic_write() {
+    assert_eq!(workspace_dependencies("runs"), ["durable"]);
+    assert_eq!(workspace_dependencies("durable"), Vec::<String>::new());
 }
 
 /// The helper sees a workspace dependency where there is one (`agents` depends on `runs`), so the two tests above can

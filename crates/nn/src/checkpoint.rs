@@ -419,25 +419,13 @@ fn read_bytes(path: &Path) -> Result<Vec<u8>, CheckpointError> {
     })
 }
 
-/// Writes `bytes` to `path` through the workspace's one atomic write, [`runs::write_atomic`] (a fsynced temporary
+/// Writes `bytes` to `path` through the workspace's one atomic write, [`durable::write_atomic`] (a fsynced temporary
 /// file in the same directory, a rename, a fsync of the directory); only the error type differs.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), CheckpointError> {
-    runs::write_atomic(path, bytes).map_err(|e| match e {
-        runs::Error::Io {
-            path,
-            action,
-            source,
-        } => CheckpointError::Io {
-            path,
-            action,
-            source,
-        },
-        // The atomic write reports nothing but I/O errors; anything else is named with the file all the same.
-        other => CheckpointError::Io {
-            path: path.into(),
-            action: "write atomically",
-            source: std::io::Error::other(other.to_string()),
-        },
+    durable::write_atomic(path, bytes).map_err(|e| CheckpointError::Io {
+        path: e.path,
+        action: e.action,
+        source: e.source,
     })
 }
 

@@ -21,8 +21,8 @@
 //! * [`checkpoint`]: a generic atomic, versioned, checksummed container for any serde value (reused by the agents
 //!   crate for whole-run checkpoints) and [`checkpoint::save_network`] / [`checkpoint::load_network`]. Its CRC-32
 //!   is the `crc32fast` crate's (the IEEE checksum, not hand-written), and files are replaced through the
-//!   workspace's one atomic write, `runs::write_atomic`: `runs` is the only workspace crate `nn` depends on, and it
-//!   depends on none.
+//!   workspace's one atomic write, `durable::write_atomic`: `durable` is the only workspace crate `nn` depends on,
+//!   and it depends on nothing.
 //!
 //! # Several heads over one trunk
 //! An output layer may be split into [`Head`]s (column blocks of the output, each with its own activation and its own

@@ -16,9 +16,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::atomic::write_atomic;
 use crate::error::{Error, Result};
 use crate::key::{RunKey, profile_label};
+use crate::write_atomic;
 
 /// The file names of the run-folder contract.
 pub mod files {

@@ -32,9 +32,8 @@
 //!
 //! Every file other than the two appended CSVs is replaced whole through [`write_atomic`] (temporary file in the
 //! same folder, fsync, rename, fsync of the folder): a crash leaves the old file or the new one, never a mix. It is
-//! the workspace's one atomic write; `nn`'s checkpoint save calls it too. It is hand-written, not taken from
-//! `atomic-write-file` (which fsyncs and renames the same way), because that crate leaves its temporary file behind
-//! when the rename fails and pulls in a second `rand` and `nix`; see [`atomic`].
+//! the workspace's one atomic write, `durable::write_atomic` (a crate of its own, which `nn`'s checkpoint save calls
+//! too; its docs say why it is hand-written).
 //!
 //! # Crates used instead of hand-written code
 //!
@@ -50,7 +49,6 @@
 
 #![deny(missing_docs)]
 
-pub mod atomic;
 mod error;
 pub mod folder;
 pub mod key;
@@ -58,7 +56,6 @@ pub mod lock;
 pub mod record;
 mod toml_diff;
 
-pub use atomic::write_atomic;
 pub use error::{Error, Result};
 pub use folder::{
     CsvAppender, EPISODES_HEADER, EpisodeRow, EvalResult, METRICS_HEADER, MetricsRow, RunInfo,
@@ -69,3 +66,14 @@ pub use key::RunKey;
 pub use lock::RunLock;
 pub use record::RunRecord;
 pub use toml_diff::toml_first_difference;
+
+/// Writes `bytes` to `path` atomically and durably through the workspace's one atomic write,
+/// [`durable::write_atomic`] (temporary file in the same folder, fsync, rename, fsync of the folder); a crash leaves
+/// the old file or the new one, never a mix. Only the error type is this crate's.
+pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<()> {
+    durable::write_atomic(path, bytes).map_err(|e| Error::Io {
+        path: e.path,
+        action: e.action,
+        source: e.source,
+    })
+}

@@ -19,11 +19,11 @@ use std::sync::OnceLock;
 
 use serde::{Deserialize, Serialize};
 
-use crate::atomic::write_atomic;
 use crate::error::{Error, Result};
 use crate::folder::{EvalResult, RunInfo, files, mode_name, read_json};
 use crate::key::{RunKey, profile_label};
 use crate::toml_diff::toml_first_difference;
+use crate::write_atomic;
 
 /// The record's file name, in a run folder or a records tree (`<root>/<profile>/<task>/<algo>/seed-<n>/`, see
 /// [`RunKey::dir`]).

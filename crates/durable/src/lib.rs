@@ -1,31 +1,67 @@
-//! The workspace's one atomic write.
+//! The workspace's one atomic write: a file is replaced whole or not at all, and once the call returns the new
+//! content survives a crash.
 //!
-//! Hand-written rather than taken from a crate, after looking at `atomic-write-file` 0.3 (which does fsync the
-//! file, rename, and fsync the folder): when its rename fails (e.g. the target is a folder) it leaves its
+//! A crate of its own, with no dependency, so that `nn` (checkpoints) and `runs` (every other file of a run folder,
+//! the report's pages and figures) share one durability guarantee without `nn` depending on the run-folder
+//! contract. Hand-written rather than taken from a crate, after looking at `atomic-write-file` 0.3 (which does
+//! fsync the file, rename, and fsync the folder): when its rename fails (e.g. the target is a folder) it leaves its
 //! temporary file behind, which this write must not (a test below checks it), and it pulls in a second `rand`
-//! (0.10, with `getrandom` and `chacha20`) and `nix` beside the workspace's `rand` 0.9. This function lives here,
-//! in the lowest crate that needs it (`runs` depends on no workspace crate), and `nn`'s checkpoint save calls it, so
-//! checkpoints and every other file share one durability guarantee.
+//! (0.10, with `getrandom` and `chacha20`) and `nix` beside the workspace's `rand` 0.9.
 
 use std::fs::{self, File};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use crate::error::{Error, Result};
+/// An operation of the atomic write that the operating system refused, with the file or folder it was on.
+#[derive(Debug)]
+pub struct WriteError {
+    /// The file or folder.
+    pub path: PathBuf,
+    /// What was being done, e.g. `fsync temporary file`, `rename temporary file into place`.
+    pub action: &'static str,
+    /// The OS error.
+    pub source: std::io::Error,
+}
+
+impl std::fmt::Display for WriteError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}: {}: {}",
+            self.path.display(),
+            self.action,
+            self.source
+        )
+    }
+}
+
+impl std::error::Error for WriteError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        Some(&self.source)
+    }
+}
+
+fn io_error(path: impl Into<PathBuf>, action: &'static str, source: std::io::Error) -> WriteError {
+    WriteError {
+        path: path.into(),
+        action,
+        source,
+    }
+}
 
 /// Writes `bytes` to `path` atomically: a temporary file in the target's folder, named by process and a per-process
 /// counter (so threads of one process never share one), written, fsynced, renamed over the target, then the folder
 /// fsynced (on Unix) so the rename itself is durable. A crash leaves the old file or the new one, never a mix; a
 /// failed write removes its temporary file. Creates no folders.
-pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<()> {
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), WriteError> {
     static COUNTER: AtomicU64 = AtomicU64::new(0);
     let io = |action: &'static str, p: &Path| {
         let p = p.to_path_buf();
-        move |source| Error::io(p, action, source)
+        move |source| io_error(p, action, source)
     };
     let file_name = path.file_name().ok_or_else(|| {
-        Error::io(
+        io_error(
             path,
             "take the file name",
             std::io::Error::new(std::io::ErrorKind::InvalidInput, "path has no file name"),
