@@ -88,12 +88,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         args.config.as_deref(),
         &sets,
     )?;
-    let out = args.out.clone().unwrap_or_else(|| {
-        PathBuf::from(format!(
-            "results/{}/{}/{}/seed-{}",
-            config.profile, config.task, config.algo, config.seed
-        ))
-    });
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| agents::run::default_out_dir(&config));
     crate::progress::exit_on_interrupt_with_resume_hint()?;
     let monitor = crate::progress::Monitor::new(
         crate::progress::Style::detect(args.quiet, args.progress_every),

@@ -149,6 +149,15 @@ pub enum AgentError {
         /// What is wrong.
         reason: String,
     },
+    /// The progress callback of [`crate::run::train_interruptible`] asked the run to stop. A checkpoint of the last
+    /// update was written first, so training the same folder again resumes from there.
+    #[error("run interrupted after update {updates}; the checkpoint in {dir} resumes it", dir = dir.display())]
+    Interrupted {
+        /// The run folder.
+        dir: PathBuf,
+        /// Updates done (and checkpointed).
+        updates: u64,
+    },
     /// An I/O error on a named file.
     #[error("{path}: {source}")]
     Io {

@@ -411,3 +411,80 @@ pub fn kl_diag_grad(p: &DiagGaussian, q: &DiagGaussian) -> Result<DiagKlGrad, Er
     out.kl = kl_out[0];
     Ok(out)
 }
+
+/// A scalar function of two diagonal Gaussians and its gradients with respect to each argument's mean and log-std
+/// ([`kl_asymmetry_diag_grad`], [`theorem1_bound_diag_grad`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct DiagPairGrad {
+    /// The function's value.
+    pub value: f64,
+    /// `∂/∂μp`.
+    pub mean_p: Vec<f64>,
+    /// `∂/∂ln σp`.
+    pub log_std_p: Vec<f64>,
+    /// `∂/∂μq`.
+    pub mean_q: Vec<f64>,
+    /// `∂/∂ln σq`.
+    pub log_std_q: Vec<f64>,
+}
+
+/// `ΔD(p, q) = KL(p‖q) − KL(q‖p)` ([`kl_asymmetry`]) and its gradients: each is the difference of the two
+/// [`kl_diag_grad`]s, the second with `p` and `q` swapped (`∂ΔD/∂μp = ∂KL(p‖q)/∂μp − ∂KL(q‖p)/∂μp`, ...).
+///
+/// # Errors
+/// [`Error::LengthMismatch`] (`what = "q"`) when the dimensions differ.
+///
+/// ```
+/// use divergence::{DiagGaussian, kl_asymmetry, kl_asymmetry_diag_grad};
+/// let p = DiagGaussian::new(vec![0.3], vec![0.8])?;
+/// let q = DiagGaussian::new(vec![0.0], vec![1.0])?;
+/// let g = kl_asymmetry_diag_grad(&p, &q)?;
+/// assert!((g.value - kl_asymmetry(&p, &q)).abs() < 1e-15);
+/// # Ok::<(), divergence::Error>(())
+/// ```
+pub fn kl_asymmetry_diag_grad(p: &DiagGaussian, q: &DiagGaussian) -> Result<DiagPairGrad, Error> {
+    let forward = kl_diag_grad(p, q)?;
+    let backward = kl_diag_grad(q, p)?;
+    let minus = |a: &[f64], b: &[f64]| a.iter().zip(b).map(|(x, y)| x - y).collect::<Vec<_>>();
+    Ok(DiagPairGrad {
+        value: try_kl_asymmetry(p, q)?,
+        mean_p: minus(&forward.mean_p, &backward.mean_q),
+        log_std_p: minus(&forward.log_std_p, &backward.log_std_q),
+        mean_q: minus(&forward.mean_q, &backward.mean_p),
+        log_std_q: minus(&forward.log_std_q, &backward.log_std_p),
+    })
+}
+
+/// The Theorem-1 quantity `B = Σ_k (|v_k| − sinh v_k)`, `v_k = ln h_k = 2(ln σp,k − ln σq,k)`
+/// ([`theorem1_bound`]), and its gradients: `∂B/∂ln σp,k = 2(sgn v_k − cosh v_k) = −∂B/∂ln σq,k`; B does not
+/// depend on the means (their gradients are 0). At `v_k = 0`, where `|v|` has no derivative, `sgn 0 = 0` is used
+/// (the mean of the two one-sided derivatives).
+///
+/// # Errors
+/// [`Error::LengthMismatch`] (`what = "q"`) when the dimensions differ.
+///
+/// ```
+/// use divergence::{DiagGaussian, theorem1_bound_diag_grad};
+/// let p = DiagGaussian::new(vec![0.0], vec![1.0])?;
+/// let g = theorem1_bound_diag_grad(&p, &p)?;
+/// assert_eq!((g.value, g.log_std_p[0], g.log_std_q[0]), (0.0, -2.0, 2.0));
+/// # Ok::<(), divergence::Error>(())
+/// ```
+pub fn theorem1_bound_diag_grad(p: &DiagGaussian, q: &DiagGaussian) -> Result<DiagPairGrad, Error> {
+    let value = try_theorem1_bound(p, q)?;
+    let n = p.dim();
+    let log_std_p: Vec<f64> = (0..n)
+        .map(|k| {
+            let v = p.log_marginal_variance(k) - q.log_marginal_variance(k);
+            let sign = if v == 0.0 { 0.0 } else { v.signum() };
+            2.0 * (sign - v.cosh())
+        })
+        .collect();
+    Ok(DiagPairGrad {
+        value,
+        mean_p: vec![0.0; n],
+        log_std_q: log_std_p.iter().map(|g| -g).collect(),
+        log_std_p,
+        mean_q: vec![0.0; n],
+    })
+}

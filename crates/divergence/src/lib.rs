@@ -13,7 +13,8 @@
 //!   B × n hot loop without allocation.
 //! - **Asymmetry**: [`kl_asymmetry`] (Lemma 1, corrected: `C + M`),
 //!   [`asymmetry_parts`], and the printed Theorem 1 quantity
-//!   [`theorem1_bound`].
+//!   [`theorem1_bound`]; their gradients for diagonal Gaussians
+//!   [`kl_asymmetry_diag_grad`], [`theorem1_bound_diag_grad`].
 //! - **Kernels and CIM**: the [`Kernel`] trait and the kernels in [`kernel`];
 //!   whole-vector [`cim_squared`], [`cim`], [`cim_squared_grad`],
 //!   [`cim_squared_grad_accumulate`] (Eq. cim2/CIMe, parameter space, O(P),
@@ -67,8 +68,9 @@ pub use error::Error;
 pub use gaussian::{DiagGaussian, Gaussian};
 pub use kernel::Kernel;
 pub use kl::{
-    AsymmetryParts, DiagKlGrad, KlDivergence, MarginalVariances, asymmetry_parts, kl, kl_asymmetry,
-    kl_diag_grad, theorem1_bound, try_kl, try_kl_asymmetry, try_theorem1_bound,
+    AsymmetryParts, DiagKlGrad, DiagPairGrad, KlDivergence, MarginalVariances, asymmetry_parts, kl,
+    kl_asymmetry, kl_asymmetry_diag_grad, kl_diag_grad, theorem1_bound, theorem1_bound_diag_grad,
+    try_kl, try_kl_asymmetry, try_theorem1_bound,
 };
 /// Re-exported so that callers build [`Gaussian`]s with the same nalgebra
 /// version this crate links against.

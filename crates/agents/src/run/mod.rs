@@ -23,6 +23,7 @@
 //! exactly because the simulators are deterministic. Observation statistics are restored from the checkpoint, not
 //! re-updated during the replay.
 
+use std::ops::ControlFlow;
 use std::path::{Path, PathBuf};
 
 use envs::Env;
@@ -107,9 +108,33 @@ pub struct RunSummary {
 pub fn train(
     config: &Config,
     out_dir: &Path,
-    progress: impl FnMut(&Progress),
+    mut progress: impl FnMut(&Progress),
 ) -> Result<RunSummary> {
-    train_with_env(config, out_dir, &|| default_env(config), progress)
+    train_interruptible(config, out_dir, |p| {
+        progress(p);
+        ControlFlow::Continue(())
+    })
+}
+
+/// [`train`] whose progress callback can stop the run: returning `ControlFlow::Break(())` after an update
+/// checkpoints it and returns [`AgentError::Interrupted`] (unless that update spent the budget; then the run
+/// finishes). Calling again on the same folder resumes, and the finished run's files are those of an
+/// uninterrupted one. For callers that cannot end the process on Ctrl-C, such as the Python package.
+pub fn train_interruptible(
+    config: &Config,
+    out_dir: &Path,
+    progress: impl FnMut(&Progress) -> ControlFlow<()>,
+) -> Result<RunSummary> {
+    train_with_env_inner(config, out_dir, &|| default_env(config), progress)
+}
+
+/// The run folder `cargo xtask train` uses when it is given none: `results/<profile>/<task>/<algo>/seed-<seed>`,
+/// relative to the working directory.
+pub fn default_out_dir(config: &Config) -> PathBuf {
+    PathBuf::from(format!(
+        "results/{}/{}/{}/seed-{}",
+        config.profile, config.task, config.algo, config.seed
+    ))
 }
 
 /// An environment factory: called once for training and once per evaluation mode.
@@ -122,7 +147,19 @@ pub fn train_with_env(
     config: &Config,
     out_dir: &Path,
     make_env: &EnvFactory<'_>,
-    progress: impl FnMut(&Progress),
+    mut progress: impl FnMut(&Progress),
+) -> Result<RunSummary> {
+    train_with_env_inner(config, out_dir, make_env, |p| {
+        progress(p);
+        ControlFlow::Continue(())
+    })
+}
+
+fn train_with_env_inner(
+    config: &Config,
+    out_dir: &Path,
+    make_env: &EnvFactory<'_>,
+    progress: impl FnMut(&Progress) -> ControlFlow<()>,
 ) -> Result<RunSummary> {
     config.validate()?;
     let task = parse_task(&config.task)?;

@@ -237,7 +237,15 @@ impl Runner {
 
     /// Collects and updates until the budget is spent, calling `progress` after every update; checkpoints every
     /// `run.checkpoint_every` updates (the final checkpoint is [`Runner::finish`]'s).
-    pub(super) fn train(&mut self, mut progress: impl FnMut(&Progress)) -> Result<()> {
+    ///
+    /// A callback that returns `Break` stops the loop before the next update: unless the budget is spent (then the
+    /// run finishes as usual), the state is checkpointed and [`AgentError::Interrupted`] returned. The checkpoint is
+    /// the one `run.checkpoint_every` would have written here, so a resumed run's files are those of a run never
+    /// stopped.
+    pub(super) fn train(
+        &mut self,
+        mut progress: impl FnMut(&Progress) -> std::ops::ControlFlow<()>,
+    ) -> Result<()> {
         let (restored_episodes, restored_env_steps) = (self.state.episodes, self.state.env_steps);
         let mut rollout = Rollout::new(self.facts.obs_dim, self.facts.act_dim);
         let mut finished_returns = Vec::new();
@@ -276,7 +284,7 @@ impl Runner {
             if every > 0 && self.state.updates.is_multiple_of(every) && !self.finished() {
                 self.checkpoint(false)?;
             }
-            progress(&Progress {
+            let flow = progress(&Progress {
                 updates: self.state.updates,
                 episodes: self.state.episodes,
                 env_steps: self.state.env_steps,
@@ -287,6 +295,13 @@ impl Runner {
                 restored_env_steps,
                 outputs_reach: stats.batch.outputs_reach,
             });
+            if flow.is_break() && !self.finished() {
+                self.checkpoint(false)?;
+                return Err(AgentError::Interrupted {
+                    dir: self.out_dir.to_owned(),
+                    updates: self.state.updates,
+                });
+            }
         }
         Ok(())
     }

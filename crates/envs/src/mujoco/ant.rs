@@ -9,6 +9,9 @@
 //! - reset: qpos += U(±0.1) (all 15, quaternion included, not renormalised),
 //!   qvel += 0.1·N(0, 1) (Gaussian)
 //! - info quirk kept from Gymnasium: `reward_ctrl` holds −contact_cost.
+//!
+//! Gymnasium's default, `use_contact_forces=False` ([`super::MujocoEnv::ant`]): obs (27) = qpos[2..15] ‖ qvel,
+//! reward = forward + 1.0 − 0.5·Σa² (no contact cost), `reward_ctrl` = −ctrl_cost; the rest as above.
 
 use super::{Data, Model, MujocoTask, Outcome, Sizes, XyMotion, sum_of_squares};
 use crate::{EnvError, EnvRng, RewardTerms};
@@ -27,13 +30,18 @@ const RESET_NOISE_SCALE: f64 = 0.1;
 #[derive(Debug)]
 pub(crate) struct Ant {
     torso: usize,
+    use_contact_forces: bool,
     xy_before: [f64; 2],
 }
 
 impl Ant {
-    pub(crate) fn new(model: &Model) -> Result<Self, EnvError> {
+    /// Observations without contact forces (`use_contact_forces=False`): qpos[2..15] ‖ qvel.
+    pub(crate) const OBS_DIM_WITHOUT_CONTACT_FORCES: usize = 27;
+
+    pub(crate) fn new(model: &Model, use_contact_forces: bool) -> Result<Self, EnvError> {
         Ok(Ant {
             torso: model.body_id("torso")?,
+            use_contact_forces,
             xy_before: [0.0; 2],
         })
     }
@@ -66,13 +74,19 @@ impl MujocoTask for Ant {
             qpos.iter().chain(qvel).all(|v| v.is_finite()) && (0.2..=1.0).contains(&qpos[2]);
         let rewards = forward_reward + HEALTHY_REWARD;
         let ctrl_cost = CTRL_COST_WEIGHT * sum_of_squares(action);
-        let contact_cost = CONTACT_COST_WEIGHT
-            * data
-                .cfrc_ext()
-                .iter()
-                .map(|f| f.clamp(-1.0, 1.0).powi(2))
-                .sum::<f64>();
-        let costs = ctrl_cost + contact_cost;
+        // Without contact forces Gymnasium neither computes nor subtracts the contact cost, and leaves
+        // `reward_ctrl` at −ctrl_cost.
+        let (contact_cost, costs, reward_ctrl) = if self.use_contact_forces {
+            let contact_cost = CONTACT_COST_WEIGHT
+                * data
+                    .cfrc_ext()
+                    .iter()
+                    .map(|f| f.clamp(-1.0, 1.0).powi(2))
+                    .sum::<f64>();
+            (contact_cost, ctrl_cost + contact_cost, -contact_cost)
+        } else {
+            (0.0, ctrl_cost, -ctrl_cost)
+        };
         Outcome {
             reward: rewards - costs,
             terminated: !healthy,
@@ -86,7 +100,7 @@ impl MujocoTask for Ant {
             extras: motion.extras(
                 &[
                     ("reward_forward", forward_reward),
-                    ("reward_ctrl", -contact_cost),
+                    ("reward_ctrl", reward_ctrl),
                     ("reward_survive", HEALTHY_REWARD),
                 ],
                 forward_reward,
@@ -97,6 +111,9 @@ impl MujocoTask for Ant {
     fn write_obs(&self, data: &Data, obs: &mut [f64]) {
         obs[..13].copy_from_slice(&data.qpos()[2..15]);
         obs[13..27].copy_from_slice(data.qvel());
+        if !self.use_contact_forces {
+            return;
+        }
         for (o, f) in obs[27..111].iter_mut().zip(data.cfrc_ext()) {
             *o = f.clamp(-1.0, 1.0);
         }

@@ -231,7 +231,7 @@ impl MujocoEnv {
             Task::Reacher => (Box::new(reacher::Reacher::new(&model)?), reacher::SIZES),
             Task::Hopper => (Box::new(hopper::Hopper::new()), hopper::SIZES),
             Task::Walker2d => (Box::new(walker2d::Walker2d::new()), walker2d::SIZES),
-            Task::Ant => (Box::new(ant::Ant::new(&model)?), ant::SIZES),
+            Task::Ant => (Box::new(ant::Ant::new(&model, true)?), ant::SIZES),
             Task::Humanoid => (Box::new(humanoid::Humanoid::new(&model)), humanoid::SIZES),
             Task::Pendulum => {
                 return Err(EnvError::ModelLoad {
@@ -264,6 +264,22 @@ impl MujocoEnv {
             dt,
             needs_reset: Some("never reset".into()),
         })
+    }
+
+    /// Ant-v4 with Gymnasium's `use_contact_forces` as given, on the project's model. `true` is
+    /// `MujocoEnv::new(Task::Ant)` (111 observations, contact cost in the reward); `false` is Gymnasium's default
+    /// (27 observations, qpos[2..] ‖ qvel, and no contact cost). Either way [`MujocoEnv::task`] is [`Task::Ant`].
+    pub fn ant(use_contact_forces: bool) -> Result<Self, EnvError> {
+        let model = shared_model(Task::Ant)?;
+        let mut env = Self::with_model(Task::Ant, Arc::clone(&model))?;
+        if !use_contact_forces {
+            let dim = ant::Ant::OBS_DIM_WITHOUT_CONTACT_FORCES;
+            env.dynamics = Box::new(ant::Ant::new(&model, false)?);
+            env.obs = vec![0.0; dim];
+            env.scratch = vec![0.0; dim];
+            env.observation_space = BoxSpace::unbounded(dim);
+        }
+        Ok(env)
     }
 
     /// The task.
