@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Builds the Python package ppo_cim into a fresh virtual environment and runs its pytest suite.
+# Called by .ci/run after the cargo tests (so `cargo xtask` is built); runs anywhere the Rust set-up of the README
+# is done and python3 (>= 3.9, with venv) is installed. VENV overrides the environment's folder.
+set -euo pipefail
+cd "$(dirname "$0")"
+
+venv="${VENV:-${CARGO_TARGET_DIR:-../../target}/python-ci-venv}"
+rm -rf "$venv"
+python3 -m venv "$venv"
+# Pinned test dependencies: Gymnasium 0.29.1 (the API and v4 tasks the package follows) with the MuJoCo wheel its
+# v4 tasks run on, and imageio, which Gymnasium's MuJoCo tasks import.
+"$venv/bin/pip" install --quiet --upgrade pip
+"$venv/bin/pip" install --quiet "maturin==1.16.*" "numpy==2.2.6" "gymnasium==0.29.1" "mujoco==2.3.7" \
+  "imageio==2.37.0" "pytest==8.4.2"
+# The README's command: build the extension (release) and install the package into the active environment.
+VIRTUAL_ENV="$(cd "$venv" && pwd)" PATH="$venv/bin:$PATH" "$venv/bin/maturin" develop --release --quiet
+# -p no:cacheprovider: no .pytest_cache in the source tree. Exit code 5 (no tests collected) is a failure here.
+status=0
+"$venv/bin/python" -m pytest -p no:cacheprovider -q tests || status=$?
+if [ "$status" -eq 5 ]; then
+  echo "ci.sh: pytest collected no tests" >&2
+  exit 1
+fi
+exit "$status"
