@@ -88,15 +88,10 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         args.config.as_deref(),
         &sets,
     )?;
-    let out = args.out.clone().unwrap_or_else(|| {
-        runs::RunKey::new(
-            &config.profile,
-            &config.task,
-            config.algo.as_str(),
-            config.seed,
-        )
-        .dir(std::path::Path::new("results"))
-    });
+    let out = args
+        .out
+        .clone()
+        .unwrap_or_else(|| agents::run::default_out_dir(&config));
     crate::progress::exit_on_interrupt_with_resume_hint()?;
     let monitor = crate::progress::Monitor::new(
         crate::progress::Style::detect(args.quiet, args.progress_every),
