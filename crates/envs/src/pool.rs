@@ -20,6 +20,11 @@
 //! env's last [`StepInfo`], for an ended env the final step's (Gymnasium's `info["final_info"]`). An episode that ends
 //! unstable (see [`crate::Instability`]) is terminated and so reset like any other.
 //!
+//! **Restoring.** Each env remembers the RNG it had right before the reset that started its running episode
+//! ([`EnvPool::episode_start_rng`]); with the actions taken since, [`EnvPool::restore`] brings a pool back to the same
+//! point by resetting and replaying (a checkpoint need not hold simulator state). Keeping it costs one copy of the
+//! RNG per reset, no allocation.
+//!
 //! **Determinism.** Each env is stepped by exactly one worker per batch, with its own action row and its own RNG, and
 //! no value crosses between envs, so every output depends on the seed, N and the actions only: never on the number
 //! of threads or on the schedule. `tests/pool.rs` checks the pool bit for bit against a loop of single envs.
@@ -49,7 +54,7 @@ use rayon::prelude::*;
 use thiserror::Error;
 
 use crate::env::check_action;
-use crate::{BoxSpace, DEFAULT_SEED, Env, EnvError, StepInfo, Task, make_with_limit};
+use crate::{BoxSpace, DEFAULT_SEED, Env, EnvError, EnvRng, StepInfo, Task, make_with_limit};
 
 /// Errors creating or driving an [`EnvPool`]. Each variant names the offending value.
 #[derive(Debug, Clone, PartialEq, Error)]
@@ -116,6 +121,26 @@ pub enum PoolError {
         index: usize,
         /// What the env reported.
         source: EnvError,
+    },
+    /// Restoring env `index` by replay ended its episode at replay step `step` (the env is not deterministic, or
+    /// the actions are not the running episode's).
+    #[error(
+        "env {index}: replaying its running episode ended the episode at step {step}; the env is not deterministic \
+         or the actions are not its running episode's"
+    )]
+    ReplayEnded {
+        /// The env's index in the pool.
+        index: usize,
+        /// The 0-based replay step that ended the episode.
+        step: usize,
+    },
+    /// [`EnvPool::restore`] was given episodes for another number of envs.
+    #[error("restoring a pool of {expected} envs from {got} episodes")]
+    RestoreLength {
+        /// num_envs.
+        expected: usize,
+        /// The number of episodes passed.
+        got: usize,
     },
     /// The worker threads could not be started.
     #[error("starting {threads} worker threads: {message}")]
@@ -249,10 +274,17 @@ struct Slot<E> {
     episode_return: f64,
     episode_length: u64,
     info: StepInfo,
+    /// The env's RNG right before the reset that started its running episode.
+    start_rng: EnvRng,
 }
 
 impl<E: Env> Slot<E> {
     fn reset(&mut self, seed: Option<u64>, obs: &mut [f64]) {
+        // `Some(seed)` reseeds inside `reset`; the RNG the episode started from is then the seed's stream.
+        match seed {
+            Some(s) => self.start_rng = EnvRng::from_seed(s),
+            None => self.start_rng.clone_from(self.env.rng()),
+        }
         obs.copy_from_slice(self.env.reset(seed));
         self.episode_return = 0.0;
         self.episode_length = 0;
@@ -372,6 +404,7 @@ impl<E: Env + Send> EnvPool<E> {
         let slots = envs
             .into_iter()
             .map(|env| Slot {
+                start_rng: env.rng().clone(),
                 env,
                 episode_return: 0.0,
                 episode_length: 0,
@@ -427,6 +460,71 @@ impl<E: Env + Send> EnvPool<E> {
         self.slots
             .get(i)
             .map(|slot| (slot.episode_return, slot.episode_length))
+    }
+
+    /// Env `i`'s RNG as it was right before the reset that started its running episode (after `reset(Some(seed))`,
+    /// `EnvRng::from_seed` of the env's seed, which is how every env of this crate reseeds), or `None` past the
+    /// last env. With the actions since that reset, it is what
+    /// [`EnvPool::restore`] needs to bring a deterministic env back to where it is now.
+    pub fn episode_start_rng(&self, i: usize) -> Option<&EnvRng> {
+        self.slots.get(i).map(|slot| &slot.start_rng)
+    }
+
+    /// Brings every env to a point of a running episode without serialising simulator state: env i gets the RNG
+    /// `episodes[i].0`, is reset with `reset(None)` and takes the actions `episodes[i].1` (`k × act_dim` entries,
+    /// `k ≥ 0`) in order; its running return and length are then those of the replayed steps, and its observation
+    /// goes to row i of `obs`. With no actions this is a reset of env i from a given RNG. Exact for deterministic
+    /// envs (every env of this crate is); a replay that ends the episode is [`PoolError::ReplayEnded`]. The pool may
+    /// be stepped afterwards as after [`EnvPool::reset`]. Runs on the caller's thread (a resume does it once).
+    pub fn restore(
+        &mut self,
+        episodes: &[(EnvRng, &[f64])],
+        obs: &mut [f64],
+    ) -> Result<(), PoolError> {
+        let n = self.slots.len();
+        if episodes.len() != n {
+            return Err(PoolError::RestoreLength {
+                expected: n,
+                got: episodes.len(),
+            });
+        }
+        check_len("obs", n * self.obs_dim, obs.len())?;
+        let act_dim = self.act_dim;
+        if let Some((_, actions)) = episodes
+            .iter()
+            .find(|(_, actions)| !actions.len().is_multiple_of(act_dim))
+        {
+            return Err(PoolError::BufferLength {
+                buffer: "restore actions",
+                expected: actions.len().div_ceil(act_dim) * act_dim,
+                got: actions.len(),
+            });
+        }
+        for (index, ((slot, (rng, actions)), row)) in self
+            .slots
+            .iter_mut()
+            .zip(episodes)
+            .zip(obs.chunks_exact_mut(self.obs_dim))
+            .enumerate()
+        {
+            slot.env.set_rng(rng.clone());
+            slot.reset(None, row);
+            for (step, action) in actions.chunks_exact(act_dim).enumerate() {
+                let out = slot
+                    .env
+                    .step(action)
+                    .map_err(|source| PoolError::Env { index, source })?;
+                if out.terminated || out.truncated {
+                    return Err(PoolError::ReplayEnded { index, step });
+                }
+                slot.episode_return += out.reward;
+                slot.episode_length += 1;
+                slot.info = out.info;
+                row.copy_from_slice(out.obs);
+            }
+        }
+        self.was_reset = true;
+        Ok(())
     }
 
     /// Resets every env and writes the first observations into `obs` (num_envs × obs_dim). `Some(seed)` seeds env i
@@ -592,6 +690,7 @@ fn step_rows<E: Env>(
             *len = slot.episode_length;
             slot.episode_return = 0.0;
             slot.episode_length = 0;
+            slot.start_rng.clone_from(slot.env.rng());
             obs.copy_from_slice(slot.env.reset(None));
         } else {
             obs.copy_from_slice(step.obs);

@@ -482,3 +482,88 @@ fn mujoco_task_without_mujoco_names_the_env() {
         "{err:?}"
     );
 }
+
+/// A pool stepped through several autoresets, then restored into a second pool from each env's
+/// `episode_start_rng` and the actions since that reset, continues bit for bit as the first one (observations,
+/// rewards, flags, final observations, episode returns and lengths over 60 more batches). Pendulum with a 7-step
+/// limit, so every env has been reset several times; and Hopper, whose terminations end episodes at different steps.
+#[test]
+fn restore_from_start_rng_and_actions_continues_bit_for_bit() {
+    let mut tasks = vec![(Task::Pendulum, 7)];
+    if cfg!(feature = "mujoco") {
+        tasks.push((Task::Hopper, 30));
+    }
+    for (task, limit) in tasks {
+        let n = 5;
+        let mut pool = EnvPool::with_limit(task, limit, n, 2).unwrap();
+        let act_dim = pool.act_dim();
+        let mut batch = Batch::new(&pool);
+        pool.reset(Some(11), batch.obs_mut()).unwrap();
+        let mut rng = ChaCha8Rng::seed_from_u64(9);
+        let mut since_reset: Vec<Vec<f64>> = vec![Vec::new(); n];
+        let mut draw = |rng: &mut ChaCha8Rng| -> Vec<f64> {
+            (0..n * act_dim)
+                .map(|_| rng.random_range(-1.0..1.0))
+                .collect()
+        };
+        for _ in 0..23 {
+            let actions = draw(&mut rng);
+            pool.step(&actions, batch.view_mut()).unwrap();
+            for (i, done) in since_reset.iter_mut().enumerate() {
+                if batch.terminated()[i] || batch.truncated()[i] {
+                    done.clear();
+                } else {
+                    done.extend_from_slice(&actions[i * act_dim..(i + 1) * act_dim]);
+                }
+            }
+        }
+        let mut restored = EnvPool::with_limit(task, limit, n, 3).unwrap();
+        let mut restored_batch = Batch::new(&restored);
+        let episodes: Vec<_> = (0..n)
+            .map(|i| {
+                (
+                    pool.episode_start_rng(i).unwrap().clone(),
+                    since_reset[i].as_slice(),
+                )
+            })
+            .collect();
+        restored
+            .restore(&episodes, restored_batch.obs_mut())
+            .unwrap();
+        assert_eq!(bits(restored_batch.obs()), bits(batch.obs()), "{task}: obs");
+        for i in 0..n {
+            assert_eq!(restored.running_episode(i), pool.running_episode(i));
+        }
+        // Rows of envs that do not end in a step keep their old final observation and episode statistics; start
+        // both from the same ones so that the comparison below sees only what the steps write.
+        restored_batch = batch.clone();
+        for _ in 0..60 {
+            let actions = draw(&mut rng);
+            pool.step(&actions, batch.view_mut()).unwrap();
+            restored.step(&actions, restored_batch.view_mut()).unwrap();
+            assert!(
+                restored_batch == batch,
+                "{task}: the restored pool diverged"
+            );
+        }
+        // A replay that ends the episode is refused by name: Pendulum's limit of 7 truncates at the 7th action.
+        if task == Task::Pendulum {
+            let actions = vec![0.0; 7 * act_dim];
+            let mut episodes: Vec<_> = (0..n)
+                .map(|i| (pool.episode_start_rng(i).unwrap().clone(), &[][..]))
+                .collect();
+            episodes[2].1 = &actions;
+            let err = restored
+                .restore(&episodes, restored_batch.obs_mut())
+                .unwrap_err();
+            assert_eq!(err, PoolError::ReplayEnded { index: 2, step: 6 });
+            assert_eq!(
+                restored.restore(&episodes[..2], restored_batch.obs_mut()),
+                Err(PoolError::RestoreLength {
+                    expected: n,
+                    got: 2
+                })
+            );
+        }
+    }
+}
