@@ -62,6 +62,23 @@ pub enum AgentError {
         /// The domain, e.g. `(0, 1)`.
         expected: String,
     },
+    /// `run.num_envs` > 1 under an update trigger that fires at the end of one episode (the episode-based profiles
+    /// `paper`, `paper-filled`, `released` and `quick`; docs/PROTOCOLS.md says why each refuses).
+    #[error(
+        "run.num_envs = {num_envs} under profile `{profile}` with update.trigger = {trigger}: {reason}; use \
+         run.num_envs = 1 (several runs on the cores: `cargo xtask reproduce --jobs`), or a fixed-length rollout \
+         (update.trigger = rollout, as the `modern` profile)"
+    )]
+    NumEnvsUnsupported {
+        /// The profile the configuration came from.
+        profile: String,
+        /// The update trigger, as `config.toml` writes it.
+        trigger: String,
+        /// The number of environments asked for.
+        num_envs: u32,
+        /// Why this trigger has no meaning for several environments.
+        reason: String,
+    },
     /// A reward or observation from the environment that is NaN or infinite.
     #[error(
         "non-finite {what} from the environment at env step {env_step} (episode {episode}): {value}"

@@ -163,13 +163,28 @@ impl RewardScaler {
     /// Updates the statistics with `reward` and returns the scaled reward (the reward itself when disabled).
     /// `episode_end` resets the running return after this step.
     pub fn scale(&mut self, reward: f64, episode_end: bool) -> f64 {
+        let mut discounted_return = self.discounted_return;
+        let scaled = self.scale_with_return(&mut discounted_return, reward, episode_end);
+        self.discounted_return = discounted_return;
+        scaled
+    }
+
+    /// [`RewardScaler::scale`] for one of several environments: `discounted_return` is that env's running return
+    /// (Gymnasium's `NormalizeReward` keeps one per env), the statistics are shared by all. The scaler's own running
+    /// return is left alone.
+    pub fn scale_with_return(
+        &mut self,
+        discounted_return: &mut f64,
+        reward: f64,
+        episode_end: bool,
+    ) -> f64 {
         if !self.enabled {
             return reward;
         }
-        self.discounted_return = self.discounted_return * self.gamma + reward;
-        self.stats.update(&[self.discounted_return]);
+        *discounted_return = *discounted_return * self.gamma + reward;
+        self.stats.update(&[*discounted_return]);
         if episode_end {
-            self.discounted_return = 0.0;
+            *discounted_return = 0.0;
         }
         (reward / (self.stats.var()[0] + 1e-8).sqrt()).clamp(-self.clip, self.clip)
     }

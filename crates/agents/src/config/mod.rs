@@ -28,8 +28,8 @@ pub use crate::objective::{
     BetaRule, CimConfig, CimForm, CimSpace, ClipConfig, KernelName, KlConfig,
 };
 pub use options::{BudgetUnit, Estimator, Init, StdParam, Trigger, Truncation, ValueLoss};
-pub use overrides::OPTIONAL_FLOAT_KEYS;
 pub(crate) use overrides::toml_first_difference;
+pub use overrides::{OPTIONAL_FLOAT_KEYS, OPTIONAL_INTEGER_KEYS};
 pub use validate::{MAX_BATCH_SIZE, MAX_NETWORK_PARAMS, is_folder_safe_name};
 
 /// Run length, episode cap, checkpoints.
@@ -45,6 +45,21 @@ pub struct RunConfig {
     pub episode_cap: u32,
     /// Save `checkpoint.bin` every this many updates (and at the end). 0 = only at the end.
     pub checkpoint_every: u64,
+    /// Environments collected from at once (an [`envs::pool::EnvPool`], one batched policy forward per step).
+    /// Under `update.trigger = rollout` a batch is `num_envs × update.batch_size` transitions, `update.batch_size`
+    /// per env (CleanRL's `--num-envs`, SB3's `n_envs`); the episode-end triggers refuse more than one
+    /// ([`Config::validate`], docs/PROTOCOLS.md). Default 1, and then not written, so that adding the key changed
+    /// no recorded configuration; it changes results, unlike the number of threads, which is a run-time choice.
+    #[serde(default = "one_env", skip_serializing_if = "is_one_env")]
+    pub num_envs: u32,
+}
+
+fn one_env() -> u32 {
+    1
+}
+
+fn is_one_env(n: &u32) -> bool {
+    *n == 1
 }
 
 /// The actor and its Gaussian head.

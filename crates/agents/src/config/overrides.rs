@@ -11,6 +11,10 @@ use super::Config;
 /// no existing run's recorded configuration. `--set` accepts them although the serialised table has no such entry.
 pub const OPTIONAL_FLOAT_KEYS: &[&str] = &["kl.beta_min", "kl.beta_max"];
 
+/// Integer keys written to `config.toml` only when they differ from their default (`run.num_envs`, default 1), for
+/// the same reason as [`OPTIONAL_FLOAT_KEYS`].
+pub const OPTIONAL_INTEGER_KEYS: &[&str] = &["run.num_envs"];
+
 fn parse_set_value(raw: &str) -> toml::Value {
     // A bare word such as `gaussian` is not valid TOML; treat anything unparsable as a string.
     let doc = format!("v = {raw}");
@@ -122,6 +126,7 @@ impl Config {
                     value = toml::Value::Float(i as f64);
                 }
             }
+            None if OPTIONAL_INTEGER_KEYS.contains(&key) => {}
             None => {
                 return Err(AgentError::UnknownKey {
                     key: key.to_owned(),

@@ -13,6 +13,10 @@ pub const MAX_NETWORK_PARAMS: u128 = 1 << 24;
 /// transitions already holds ≈ 1.6 GB of observations; PPO batches are 10²–10⁴.
 pub const MAX_BATCH_SIZE: usize = 1 << 20;
 
+/// Largest `run.num_envs` [`Config::validate`] accepts: every environment holds its own simulator (a MuJoCo model
+/// and data, ≈ 0.1–1 MB), and 1024 is far beyond the cores of any machine the pool can keep busy.
+pub const MAX_NUM_ENVS: u32 = 1024;
+
 /// Parameters of a dense network `inputs → hidden… → outputs` (weights and biases), without overflow.
 fn network_params(inputs: usize, hidden: &[usize], outputs: usize) -> u128 {
     let mut total: u128 = 0;
@@ -35,6 +39,54 @@ pub fn is_folder_safe_name(name: &str) -> bool {
 }
 
 impl Config {
+    /// `run.num_envs`: 1 to [`MAX_NUM_ENVS`], a batch of `num_envs × batch_size` within [`MAX_BATCH_SIZE`], and more
+    /// than one only under the `rollout` trigger (the episode-end triggers are refused with the reason).
+    fn validate_num_envs(&self) -> Result<()> {
+        let n = self.run.num_envs;
+        if !(1..=MAX_NUM_ENVS).contains(&n) {
+            return Err(AgentError::out_of_range(
+                "run.num_envs",
+                n,
+                &format!("1 to {MAX_NUM_ENVS}"),
+            ));
+        }
+        if n == 1 {
+            return Ok(());
+        }
+        let reason = match self.update.trigger {
+            Trigger::Rollout => {
+                let rows = n as usize * self.update.batch_size;
+                if rows > MAX_BATCH_SIZE {
+                    return Err(AgentError::out_of_range(
+                        "run.num_envs",
+                        format!(
+                            "{n} (× update.batch_size {} = {rows} transitions)",
+                            self.update.batch_size
+                        ),
+                        &format!("run.num_envs × update.batch_size ≤ {MAX_BATCH_SIZE}"),
+                    ));
+                }
+                return Ok(());
+            }
+            Trigger::EpisodeEndOrFull => {
+                "this trigger updates when the one running episode ends or 256 transitions are stored, so each \
+                 batch is a piece of one trajectory; with several environments episodes end at different steps \
+                 and no batch of the protocol corresponds"
+            }
+            Trigger::EpisodeEndAtLeast => {
+                "this trigger updates at the end of an episode once update.batch_size transitions are stored, so \
+                 each batch is whole episodes of one environment; with several environments the other envs' \
+                 episodes would be cut at the update, which the protocol never does"
+            }
+        };
+        Err(AgentError::NumEnvsUnsupported {
+            profile: self.profile.clone(),
+            trigger: self.update.trigger.to_string(),
+            num_envs: n,
+            reason: reason.to_owned(),
+        })
+    }
+
     /// Checks every value's domain; the error names the key and the value.
     pub fn validate(&self) -> Result<()> {
         fn positive(key: &str, v: f64) -> Result<()> {
@@ -109,6 +161,7 @@ impl Config {
                 ));
             }
         }
+        self.validate_num_envs()?;
         if self.update.batch_size > MAX_BATCH_SIZE {
             return Err(AgentError::out_of_range(
                 "update.batch_size",
@@ -131,16 +184,19 @@ impl Config {
         positive("critic.huber_delta", self.critic.huber_delta)?;
         nonzero("update.batch_size", self.update.batch_size as u64)?;
         nonzero("update.actor_epochs", u64::from(self.update.actor_epochs))?;
-        if self.update.minibatch_size > self.update.batch_size
-            && self.update.trigger == Trigger::Rollout
-        {
+        let rollout_rows = self.run.num_envs as usize * self.update.batch_size;
+        if self.update.minibatch_size > rollout_rows && self.update.trigger == Trigger::Rollout {
             return Err(AgentError::out_of_range(
                 "update.minibatch_size",
                 self.update.minibatch_size,
-                &format!(
-                    "0 (full batch) or ≤ update.batch_size = {}",
-                    self.update.batch_size
-                ),
+                &if self.run.num_envs == 1 {
+                    format!(
+                        "0 (full batch) or ≤ update.batch_size = {}",
+                        self.update.batch_size
+                    )
+                } else {
+                    format!("0 (full batch) or ≤ run.num_envs × update.batch_size = {rollout_rows}")
+                },
             ));
         }
         let g = self.advantage.gamma;

@@ -19,6 +19,20 @@ pub const CHECKPOINT_KIND: &str = "agents-run-v2";
 /// The kind tag of checkpoints written before the CPU time was kept: [`RunState`] alone. They still resume; the
 /// run's CPU time is then unknown.
 pub const CHECKPOINT_KIND_V1: &str = "agents-run-v1";
+/// The kind tag of a run over several environments (`run.num_envs` > 1): [`RunState`], its CPU time, then every
+/// environment's [`EnvProgress`]. A one-env run keeps writing [`CHECKPOINT_KIND`], so its checkpoint bytes did not
+/// change when several environments became possible.
+pub const CHECKPOINT_KIND_POOL: &str = "agents-run-pool-v1";
+
+/// One environment of a pool, as a checkpoint stores it: its running episode and its running discounted return for
+/// reward scaling (the scaling statistics themselves are shared: [`RunState::reward_scaler`]).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub(super) struct EnvProgress {
+    /// The running episode: the RNG before its reset, the actions since, its return and length.
+    pub(super) episode: EpisodeProgress,
+    /// This env's running discounted return (Gymnasium's `NormalizeReward` keeps one per env).
+    pub(super) reward_return: f64,
+}
 
 /// The in-progress episode, as a checkpoint stores it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -59,6 +73,10 @@ pub(super) struct RunState {
     /// the encoding: it follows the payload under [`CHECKPOINT_KIND`], so version-1 checkpoints decode unchanged.
     #[serde(skip)]
     pub(super) cpu_time_s: Option<f64>,
+    /// Every environment's progress when the run has several (`run.num_envs` > 1; `episode` above is then env 0's
+    /// copy), none for one. Not a field of the encoding: it follows the CPU time under [`CHECKPOINT_KIND_POOL`].
+    #[serde(skip)]
+    pub(super) pool_envs: Option<Vec<EnvProgress>>,
 }
 
 /// A checkpoint failure at `path`, as the run reports it.
@@ -69,7 +87,7 @@ fn checkpoint_error(path: &Path) -> impl Fn(nn::checkpoint::CheckpointError) -> 
     }
 }
 
-/// The checkpoint at `path`, of either version; any failure names it.
+/// The checkpoint at `path`, of any version; any failure names it.
 pub(super) fn load_state(path: &Path) -> Result<RunState> {
     let failed = checkpoint_error(path);
     match nn::checkpoint::load::<(RunState, Option<f64>)>(path, CHECKPOINT_KIND) {
@@ -82,19 +100,45 @@ pub(super) fn load_state(path: &Path) -> Result<RunState> {
         {
             nn::checkpoint::load::<RunState>(path, CHECKPOINT_KIND_V1).map_err(failed)
         }
+        Err(nn::checkpoint::CheckpointError::WrongKind { found, .. })
+            if found == CHECKPOINT_KIND_POOL =>
+        {
+            let (mut state, cpu_time_s, envs) = nn::checkpoint::load::<(
+                RunState,
+                Option<f64>,
+                Vec<EnvProgress>,
+            )>(path, CHECKPOINT_KIND_POOL)
+            .map_err(failed)?;
+            state.cpu_time_s = cpu_time_s;
+            state.pool_envs = Some(envs);
+            Ok(state)
+        }
         Err(e) => Err(failed(e)),
     }
 }
 
-/// The checkpoint payload of `state` as [`load_state`] reads it back.
+/// The checkpoint of `state` as [`load_state`] reads it back.
 pub(super) fn save_state(path: &Path, state: &RunState) -> Result<()> {
-    nn::checkpoint::save_atomic(path, CHECKPOINT_KIND, &checkpoint_payload(state))
-        .map_err(checkpoint_error(path))
+    match &state.pool_envs {
+        None => nn::checkpoint::save_atomic(path, CHECKPOINT_KIND, &(state, state.cpu_time_s)),
+        Some(envs) => nn::checkpoint::save_atomic(
+            path,
+            CHECKPOINT_KIND_POOL,
+            &(state, state.cpu_time_s, envs),
+        ),
+    }
+    .map_err(checkpoint_error(path))
 }
 
-/// What [`CHECKPOINT_KIND`] encodes: the state, then its CPU time.
-pub(super) fn checkpoint_payload(state: &RunState) -> (&RunState, Option<f64>) {
-    (state, state.cpu_time_s)
+/// The bytes [`save_state`] writes for `state`: [`CHECKPOINT_KIND`] (the state, then its CPU time) for one env,
+/// [`CHECKPOINT_KIND_POOL`] (then every env's progress) for several.
+pub(super) fn encode_state(state: &RunState) -> Result<Vec<u8>, nn::checkpoint::CheckpointError> {
+    match &state.pool_envs {
+        None => nn::checkpoint::encode_to_vec(CHECKPOINT_KIND, &(state, state.cpu_time_s)),
+        Some(envs) => {
+            nn::checkpoint::encode_to_vec(CHECKPOINT_KIND_POOL, &(state, state.cpu_time_s, envs))
+        }
+    }
 }
 
 /// Whether a run folder's checkpoint says training finished.

@@ -12,7 +12,9 @@
 //! **Random streams.** Every stream derives from the run's seed by SplitMix64 with a distinct stream number:
 //! network initialisation, the training RNG (action noise, minibatch shuffles; checkpointed), the environment's
 //! reset stream (the env's own ChaCha8 RNG, seeded once and checkpointed), and — independent of all of these — the
-//! evaluation environment and evaluation action noise. Same seed and config ⇒ identical files (apart from
+//! evaluation environment and evaluation action noise. With `run.num_envs` = N > 1 the reset stream is one per env:
+//! env i's RNG is seeded `s + i` (wrapping; `envs::pool::env_seed`) where `s` is the one env's stream seed, so env 0
+//! starts as a one-env run does. The action noise of all envs comes from the one training RNG, drawn env by env. Same seed and config ⇒ identical files (apart from
 //! wall-time columns) on the same machine.
 //!
 //! **Checkpoints and the environment.** Checkpoints are taken right after an update (every
@@ -21,7 +23,13 @@
 //! checkpoint stores the env RNG as it was *before the current episode's reset* and the actions taken in the
 //! episode so far; resuming resets with that RNG and replays the actions, which reproduces the simulator state
 //! exactly because the simulators are deterministic. Observation statistics are restored from the checkpoint, not
-//! re-updated during the replay.
+//! re-updated during the replay. With several envs the checkpoint (`agents-run-pool-v1`) holds the same per env
+//! (its RNG before its running episode's reset, its actions since, and its running return for reward scaling), and
+//! `envs::pool::EnvPool::restore` replays them; a one-env run keeps its checkpoint format, byte for byte.
+//!
+//! **Threads.** [`train_with_threads`] steps a run's N envs on T worker threads. T is not part of the
+//! configuration: the pool's results depend on the seed, N and the actions only, and everything else runs on the
+//! calling thread in env order, so every file is the same for any T (`tests/training.rs` checks T = 1 and 2).
 
 use std::path::{Path, PathBuf};
 
@@ -109,7 +117,19 @@ pub fn train(
     out_dir: &Path,
     progress: impl FnMut(&Progress),
 ) -> Result<RunSummary> {
-    train_with_env(config, out_dir, &|| default_env(config), progress)
+    train_with_threads(config, out_dir, 1, progress)
+}
+
+/// [`train`] with the run's environments (`run.num_envs`) stepped by `threads` worker threads (≥ 1; more than
+/// `run.num_envs` are not used). The number of threads is not part of the configuration: every file of the run is
+/// the same for any `threads`, only the wall time differs.
+pub fn train_with_threads(
+    config: &Config,
+    out_dir: &Path,
+    threads: usize,
+    progress: impl FnMut(&Progress),
+) -> Result<RunSummary> {
+    train_with_env_threads(config, out_dir, &|| default_env(config), threads, progress)
 }
 
 /// An environment factory: called once for training and once per evaluation mode.
@@ -124,7 +144,22 @@ pub fn train_with_env(
     make_env: &EnvFactory<'_>,
     progress: impl FnMut(&Progress),
 ) -> Result<RunSummary> {
+    train_with_env_threads(config, out_dir, make_env, 1, progress)
+}
+
+/// [`train_with_env`] on `threads` worker threads ([`train_with_threads`]); with `run.num_envs` > 1 the factory
+/// is called once more per env.
+pub fn train_with_env_threads(
+    config: &Config,
+    out_dir: &Path,
+    make_env: &EnvFactory<'_>,
+    threads: usize,
+    progress: impl FnMut(&Progress),
+) -> Result<RunSummary> {
     config.validate()?;
+    if threads == 0 {
+        return Err(AgentError::out_of_range("threads", 0, "at least 1"));
+    }
     let task = parse_task(&config.task)?;
     let env = make_env()?;
     let facts = Facts {
@@ -141,6 +176,16 @@ pub fn train_with_env(
     let config_toml = config_file_text(config, &facts);
     let checkpoint_path = out_dir.join(files::CHECKPOINT);
     let resumed = checkpoint_path.exists();
+    let pool = match config.run.num_envs {
+        1 => None,
+        n => {
+            let envs = (0..n).map(|_| make_env()).collect::<Result<Vec<_>>>()?;
+            Some(
+                envs::pool::EnvPool::from_envs(envs, threads)
+                    .map_err(|e| AgentError::Env(e.to_string()))?,
+            )
+        }
+    };
     let (state, first_step) = if resumed {
         let checkpoint = load_state(&checkpoint_path)?;
         LoopState::resume(
@@ -151,9 +196,10 @@ pub fn train_with_env(
             &facts,
             out_dir,
             env,
+            pool,
         )?
     } else {
-        let state = LoopState::fresh(config, &config_toml, &facts, out_dir, env)?;
+        let state = LoopState::fresh(config, &config_toml, &facts, out_dir, env, pool)?;
         (state, FirstStep::StartEpisode)
     };
     let mut runner = Runner::new(config, config_toml, &facts, out_dir, state, first_step)?;

@@ -1,5 +1,6 @@
 //! The training loop: collecting transitions until the batch trigger fires, one update per batch, a metrics row
 //! and a checkpoint after updates, over a state that is either freshly initialised or restored from a checkpoint.
+//! One environment is stepped here; several (`run.num_envs` > 1) are a pool (`batched`).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -8,6 +9,7 @@ use nn::SingleScratch;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 
+use envs::pool::EnvPool;
 use envs::{Env, EnvRng};
 
 use crate::config::{BudgetUnit, Config, Trigger};
@@ -23,12 +25,19 @@ use crate::trainer::{Agent, Rollout, UpdateStats, sample_action};
 
 use super::config_file::Facts;
 use super::cpu_time::ThreadCpuClock;
-use super::folder::{CHECKPOINT_KIND, EpisodeProgress, RunState, checkpoint_payload, save_state};
+use super::folder::{EpisodeProgress, RunState, encode_state, save_state};
 use super::{Progress, streams};
+
+mod batched;
+
+pub(super) use batched::PoolRun;
 
 /// The part of the training loop's state that a checkpoint restores or a fresh start initialises.
 pub(super) struct LoopState {
+    /// The training env (with several envs, only its spaces are read: the pool steps its own).
     env: Box<dyn Env + Send>,
+    /// The envs of a run with `run.num_envs` > 1.
+    pool: Option<PoolRun>,
     agent: Agent,
     obs_norm: ObsNormalizer,
     reward_scaler: RewardScaler,
@@ -56,13 +65,16 @@ pub(super) enum FirstStep {
 
 impl LoopState {
     /// A fresh run in `out_dir`: writes `config.toml`, initialises the networks from the init stream and starts both
-    /// CSVs again from their headers (a crash before the first checkpoint leaves rows behind).
+    /// CSVs again from their headers (a crash before the first checkpoint leaves rows behind). With a `pool`
+    /// (`run.num_envs` > 1), env i's reset stream is `EnvRng::from_seed(env_seed(s, i))` where `s` is the one env's
+    /// stream seed ([`envs::pool::env_seed`]: `s + i`), so env 0 starts as a one-env run would.
     pub(super) fn fresh(
         config: &Config,
         config_toml: &str,
         facts: &Facts,
         out_dir: &Path,
         mut env: Box<dyn Env + Send>,
+        pool: Option<EnvPool>,
     ) -> Result<Self> {
         write_atomic(&out_dir.join(files::CONFIG), config_toml.as_bytes())?;
         let (low, high) = (env.action_space().low(), env.action_space().high());
@@ -73,12 +85,18 @@ impl LoopState {
         let episodes_csv = CsvAppender::open(&out_dir.join(files::EPISODES), EPISODES_HEADER, 0)?;
         truncate_csv(&out_dir.join(files::METRICS), METRICS_HEADER, 0)?;
         truncate_csv(&out_dir.join(files::EPISODES), EPISODES_HEADER, 0)?;
-        env.set_rng(EnvRng::from_seed(streams::stream_seed(
-            config.seed,
-            streams::ENV,
-        )));
+        let env_seed = streams::stream_seed(config.seed, streams::ENV);
+        env.set_rng(EnvRng::from_seed(env_seed));
+        let pool = match pool {
+            Some(pool) => {
+                let seeds = (0..pool.num_envs()).map(|i| envs::pool::env_seed(env_seed, i));
+                Some(PoolRun::new(pool, PoolRun::fresh_progress(seeds))?)
+            }
+            None => None,
+        };
         Ok(Self {
             env,
+            pool,
             agent,
             obs_norm: ObsNormalizer::new(
                 facts.obs_dim,
@@ -118,6 +136,7 @@ impl LoopState {
         facts: &Facts,
         out_dir: &Path,
         env: Box<dyn Env + Send>,
+        pool: Option<EnvPool>,
     ) -> Result<(Self, FirstStep)> {
         if checkpoint.config_toml != config_toml {
             return Err(AgentError::Checkpoint {
@@ -131,6 +150,19 @@ impl LoopState {
             reason,
         };
         checkpoint.obs_norm.check(facts.obs_dim).map_err(restored)?;
+        let pool = match (pool, checkpoint.pool_envs) {
+            (None, None) => None,
+            (Some(pool), Some(envs)) if envs.len() == pool.num_envs() => {
+                Some(PoolRun::new(pool, envs)?)
+            }
+            (pool, envs) => {
+                return Err(restored(format!(
+                    "it holds {} environments' progress, the run has {}",
+                    envs.map_or(1, |e| e.len()),
+                    pool.map_or(1, |p| p.num_envs())
+                )));
+            }
+        };
         checkpoint.reward_scaler.check().map_err(restored)?;
         let mut policy = checkpoint.policy;
         policy.after_load();
@@ -166,6 +198,7 @@ impl LoopState {
         };
         let state = Self {
             env,
+            pool,
             agent,
             obs_norm: checkpoint.obs_norm,
             reward_scaler: checkpoint.reward_scaler,
@@ -227,7 +260,10 @@ impl Runner {
             low,
             high,
         };
+        let pooled = runner.state.pool.is_some();
         match first_step {
+            FirstStep::ReplayEpisode if pooled => runner.replay_pool()?,
+            FirstStep::StartEpisode if pooled => runner.start_pool()?,
             FirstStep::ReplayEpisode => runner.replay_episode()?,
             FirstStep::StartEpisode => runner.start_episode(),
             FirstStep::Nothing => {}
@@ -249,7 +285,11 @@ impl Runner {
             };
             rollout.clear();
             finished_returns.clear();
-            self.collect(&mut rollout, &mut finished_returns)?;
+            if self.state.pool.is_some() {
+                self.collect_pool(&mut rollout, &mut finished_returns)?;
+            } else {
+                self.collect(&mut rollout, &mut finished_returns)?;
+            }
             let stats = self
                 .state
                 .agent
@@ -521,9 +561,13 @@ impl Runner {
             metrics_rows: self.state.metrics.rows(),
             episode_rows: self.state.episodes_csv.rows(),
             wall_time_s: self.wall_time(),
-            episode: self.state.episode.clone(),
+            episode: match &self.state.pool {
+                Some(run) => run.envs[0].episode.clone(),
+                None => self.state.episode.clone(),
+            },
             finished,
             cpu_time_s: self.cpu_time(),
+            pool_envs: self.state.pool.as_ref().map(|run| run.envs.clone()),
         }
     }
 
@@ -534,9 +578,7 @@ impl Runner {
         let state = self.snapshot(finished);
         if crate::fault::is_next(crate::fault::Point::Checkpoint) {
             // What a kill inside nn's atomic write leaves: a partial temporary file beside the intact old checkpoint.
-            if let Ok(bytes) =
-                nn::checkpoint::encode_to_vec(CHECKPOINT_KIND, &checkpoint_payload(&state))
-            {
+            if let Ok(bytes) = encode_state(&state) {
                 let partial = self.out_dir.join(".checkpoint.bin.tmp.fault");
                 let _ = std::fs::write(partial, &bytes[..bytes.len() / 2]);
             }

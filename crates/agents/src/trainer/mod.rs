@@ -8,7 +8,8 @@
 //!
 //! 1. the old policy's (μ, log σ) and ln π_old(a|s) on the batch (batched forward, so the first actor step starts
 //!    at ratio exactly 1), the critic's V(s) and the bootstrap values;
-//! 2. advantages and critic targets ([`crate::advantage`]), explained variance, optional normalisation;
+//! 2. advantages and critic targets ([`crate::advantage`]) within each environment's segment of the batch,
+//!    explained variance and the optional normalisation over the whole batch;
 //! 3. θ_old ← θ;
 //! 4. `max(actor_epochs, critic_epochs)` passes over the batch, in minibatches (shuffled with the training RNG) or
 //!    full-batch; each pass takes one actor step (while `epoch < actor_epochs`) and one critic step (while
@@ -238,21 +239,24 @@ impl Agent {
         }
         let mut advantages = vec![0.0; t_len];
         let mut returns = vec![0.0; t_len];
-        advantage::estimate(
-            Transitions {
-                rewards: &rollout.rewards,
-                values: &values,
-                terminated: &rollout.terminated,
-                truncated: &rollout.truncated,
-                bootstrap_values: &bootstrap_values,
-            },
-            cfg.advantage.estimator,
-            cfg.advantage.gamma,
-            cfg.advantage.lambda,
-            cfg.advantage.truncation,
-            &mut advantages,
-            &mut returns,
-        )?;
+        // One chain of estimates per environment: a segment's last row bootstraps from its own env's next state.
+        for r in rollout.segments() {
+            advantage::estimate(
+                Transitions {
+                    rewards: &rollout.rewards[r.clone()],
+                    values: &values[r.clone()],
+                    terminated: &rollout.terminated[r.clone()],
+                    truncated: &rollout.truncated[r.clone()],
+                    bootstrap_values: &bootstrap_values[r.clone()],
+                },
+                cfg.advantage.estimator,
+                cfg.advantage.gamma,
+                cfg.advantage.lambda,
+                cfg.advantage.truncation,
+                &mut advantages[r.clone()],
+                &mut returns[r],
+            )?;
+        }
         let explained_variance = advantage::explained_variance(&values, &returns);
         let mut adv_batch_norm = advantages.clone();
         if cfg.advantage.normalize {

@@ -1,6 +1,8 @@
 //! The rollout buffer: the transitions collected since the last update, with the rows that need a bootstrap value.
 
-/// Transitions collected since the last update, in order.
+/// Transitions collected since the last update, in order. With several environments the buffer holds one
+/// contiguous *segment* per environment, env 0's steps first ([`Rollout::append_segment`]); advantages are estimated
+/// within each segment, never across two.
 #[derive(Clone, Debug, Default)]
 pub struct Rollout {
     obs_dim: usize,
@@ -19,6 +21,9 @@ pub struct Rollout {
     pub bootstrap_rows: Vec<usize>,
     /// Their normalised next observations, one row each.
     pub bootstrap_obs: Vec<f32>,
+    /// Row index one past the end of each environment's segment, when the buffer was built from segments (empty:
+    /// one environment, the whole buffer is one segment).
+    segment_ends: Vec<usize>,
 }
 
 impl Rollout {
@@ -72,6 +77,38 @@ impl Rollout {
         self.truncated.clear();
         self.bootstrap_rows.clear();
         self.bootstrap_obs.clear();
+        self.segment_ends.clear();
+    }
+
+    /// Appends `other` (one environment's transitions since the last update) as a segment of its own: its rows,
+    /// and its bootstrap rows shifted by the rows already held.
+    pub fn append_segment(&mut self, other: &Rollout) {
+        let offset = self.len();
+        self.obs.extend_from_slice(&other.obs);
+        self.actions.extend_from_slice(&other.actions);
+        self.rewards.extend_from_slice(&other.rewards);
+        self.terminated.extend_from_slice(&other.terminated);
+        self.truncated.extend_from_slice(&other.truncated);
+        self.bootstrap_rows
+            .extend(other.bootstrap_rows.iter().map(|&r| r + offset));
+        self.bootstrap_obs.extend_from_slice(&other.bootstrap_obs);
+        self.segment_ends.push(self.len());
+    }
+
+    /// The row ranges advantages are estimated over: one per environment's segment, or the whole buffer.
+    pub fn segments(&self) -> Vec<std::ops::Range<usize>> {
+        if self.segment_ends.is_empty() {
+            return vec![0..self.len()];
+        }
+        let mut start = 0;
+        self.segment_ends
+            .iter()
+            .map(|&end| {
+                let range = start..end;
+                start = end;
+                range
+            })
+            .collect()
     }
 
     /// Whether the last row still needs a bootstrap entry.
