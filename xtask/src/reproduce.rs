@@ -59,9 +59,14 @@ pub struct Args {
     /// Override any configuration field, e.g. `--set cim.sigma=0.5` (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub overrides: Vec<String>,
-    /// Runs trained at the same time (default: the number of cores).
+    /// Runs trained at the same time (default: the cores divided by the threads per run; never more than fit the
+    /// cores: jobs × threads ≤ cores, the Slurm allocation's `SLURM_CPUS_PER_TASK` where set).
     #[arg(long)]
     pub jobs: Option<usize>,
+    /// Worker threads per run, stepping its `run.num_envs` environments (`--set run.num_envs=N`; with one env a
+    /// run uses one thread whatever this says). Results do not depend on it.
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
     /// Run only the i-th of n disjoint slices of the grid, e.g. `--shard 2/8`.
     #[arg(long)]
     pub shard: Option<Shard>,
@@ -101,6 +106,8 @@ pub struct Plan {
     pub records: Vec<PathBuf>,
     /// `--variant`: recorded in every run's configuration.
     pub variant: Option<String>,
+    /// Worker threads per run (not part of any configuration: results do not depend on it).
+    pub threads: usize,
 }
 
 impl Plan {
@@ -173,7 +180,14 @@ pub fn prepare(args: &Args) -> anyhow::Result<Prepared> {
         results: args.results.clone(),
         records: args.records.clone(),
         variant: args.variant.clone(),
+        threads: args.threads,
     };
+    if !(1..=MAX_JOBS).contains(&args.threads) {
+        bail!(
+            "--threads {} is out of range: expected 1 to {MAX_JOBS}",
+            args.threads
+        );
+    }
     // Resolve one configuration up front so that a bad --set fails before any run starts.
     for task in &tasks {
         for algo in &algos {
@@ -205,7 +219,7 @@ pub fn prepare(args: &Args) -> anyhow::Result<Prepared> {
 /// Runs the reproduction.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let started = Instant::now();
-    let Prepared { plan, runs } = prepare(args)?;
+    let Prepared { mut plan, runs } = prepare(args)?;
     let profile = plan.profile.clone();
     let shard = args.shard.unwrap_or(Shard::WHOLE);
     crate::progress::exit_on_interrupt_with_resume_hint()?;
@@ -218,15 +232,25 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             pending.push(run.clone());
         }
     }
+    // The envs per run bound the threads a run can use (the pool clamps its threads to its envs).
+    let mut num_envs = 1;
+    for run in pending
+        .iter()
+        .filter(|r| Baseline::from_name(&r.algo).is_none())
+    {
+        num_envs = num_envs.max(run_config(&plan, run)?.run.num_envs as usize);
+    }
+    let layout = Layout::choose(args.jobs, args.threads, num_envs, available_cores())?;
+    plan.threads = layout.threads;
     println!(
-        "reproduce: profile `{profile}`, shard {}: {} runs, {} finished, {} to run",
+        "reproduce: profile `{profile}`, shard {}: {} runs, {} finished, {} to run; {}",
         shard,
         runs.len(),
         runs.len() - pending.len(),
-        pending.len()
+        pending.len(),
+        layout.describe()
     );
-
-    let jobs = workers(args.jobs, pending.len())?;
+    let jobs = workers(layout.jobs, pending.len());
     let finished_before = runs.len() - pending.len();
     let failures = run_pool(&plan, pending, finished_before, jobs, args.progress_every)?;
 
@@ -315,23 +339,116 @@ fn check_records(plan: &Plan, run: &RunSpec) -> anyhow::Result<bool> {
 /// project targets far fewer are useful; a larger value is a typo, not a request.
 const MAX_JOBS: usize = 1024;
 
-/// The number of worker threads: `--jobs` (default: the number of cores), at most [`MAX_JOBS`], and never more than
-/// there are pending runs (an idle worker only costs a thread and a progress bar). Says so when it starts fewer.
-fn workers(requested: Option<usize>, pending: usize) -> anyhow::Result<usize> {
-    if let Some(jobs) = requested
-        && !(1..=MAX_JOBS).contains(&jobs)
-    {
-        bail!("--jobs {jobs} is out of range: expected 1 to {MAX_JOBS}");
+/// The cores this process may use, and where the number comes from: the Slurm allocation (`SLURM_CPUS_PER_TASK`,
+/// set inside a job that asked for `--cpus-per-task`) where set, else `std::thread::available_parallelism`.
+fn available_cores() -> (usize, &'static str) {
+    let slurm = std::env::var("SLURM_CPUS_PER_TASK")
+        .ok()
+        .and_then(|v| v.trim().parse::<usize>().ok())
+        .filter(|&n| n > 0);
+    match slurm {
+        Some(n) => (n, "SLURM_CPUS_PER_TASK"),
+        None => (
+            std::thread::available_parallelism().map_or(1, usize::from),
+            "available parallelism",
+        ),
     }
-    let jobs =
-        requested.unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+}
+
+/// How an invocation shares the cores: `jobs` runs at once, each on `threads` worker threads, with
+/// jobs × threads ≤ cores (one job of one thread at least).
+#[derive(Debug, Clone, PartialEq, Eq)]
+struct Layout {
+    jobs: usize,
+    threads: usize,
+    cores: usize,
+    source: &'static str,
+    /// What was lowered and why, for the first output line.
+    notes: Vec<String>,
+}
+
+impl Layout {
+    /// `--jobs` (default: as many as fit) and `--threads` for runs of `num_envs` envs on `cores`: the threads a run
+    /// can use are at most its envs and the cores, and the jobs at most `cores / threads`.
+    fn choose(
+        jobs: Option<usize>,
+        threads: usize,
+        num_envs: usize,
+        (cores, source): (usize, &'static str),
+    ) -> anyhow::Result<Self> {
+        if let Some(jobs) = jobs
+            && !(1..=MAX_JOBS).contains(&jobs)
+        {
+            bail!("--jobs {jobs} is out of range: expected 1 to {MAX_JOBS}");
+        }
+        if !(1..=MAX_JOBS).contains(&threads) {
+            bail!("--threads {threads} is out of range: expected 1 to {MAX_JOBS}");
+        }
+        let cores = cores.max(1);
+        let mut notes = Vec::new();
+        let mut used = threads;
+        if used > num_envs {
+            used = num_envs.max(1);
+            notes.push(format!(
+                "--threads {threads} lowered to {used}: a run of {num_envs} env{} uses at most {num_envs}",
+                if num_envs == 1 { "" } else { "s" }
+            ));
+        }
+        if used > cores {
+            notes.push(format!(
+                "--threads {used} lowered to {cores}: only {cores} cores"
+            ));
+            used = cores;
+        }
+        let fit = (cores / used).max(1);
+        let chosen = match jobs {
+            Some(j) if j > fit => {
+                notes.push(format!(
+                    "--jobs {j} lowered to {fit}: {j} jobs × {used} threads would exceed {cores} cores"
+                ));
+                fit
+            }
+            Some(j) => j,
+            None => fit,
+        };
+        Ok(Self {
+            jobs: chosen,
+            threads: used,
+            cores,
+            source,
+            notes,
+        })
+    }
+
+    /// `2 jobs × 1 thread on 2 cores (available parallelism)`, then the notes.
+    fn describe(&self) -> String {
+        let mut text = format!(
+            "{} job{} × {} thread{} on {} cores ({})",
+            self.jobs,
+            if self.jobs == 1 { "" } else { "s" },
+            self.threads,
+            if self.threads == 1 { "" } else { "s" },
+            self.cores,
+            self.source
+        );
+        for note in &self.notes {
+            text.push_str("; ");
+            text.push_str(note);
+        }
+        text
+    }
+}
+
+/// The number of worker threads: the layout's jobs, never more than there are pending runs (an idle worker only
+/// costs a thread and a progress bar). Says so when it starts fewer.
+fn workers(jobs: usize, pending: usize) -> usize {
     if pending > 0 && jobs > pending {
         println!(
             "reproduce: starting {pending} workers, not {jobs}: only {pending} runs are pending"
         );
-        return Ok(pending);
+        return pending;
     }
-    Ok(jobs.max(1))
+    jobs.max(1)
 }
 
 /// Trains the pending runs on `jobs` threads, with their progress shown by `progress::Monitor` (bars on a
@@ -442,7 +559,7 @@ fn execute(plan: &Plan, run: &RunSpec, progress: &RunMonitor<'_>) -> anyhow::Res
         return Ok(());
     }
     let config = run_config(plan, run)?;
-    agents::run::train(&config, &dir, |p| progress.update(p))
+    agents::run::train_with_threads(&config, &dir, plan.threads, |p| progress.update(p))
         .with_context(|| format!("training {run} in {}", dir.display()))?;
     Ok(())
 }
@@ -475,4 +592,39 @@ fn check_finished_config(plan: &Plan, run: &RunSpec) -> anyhow::Result<()> {
         format!("{run} is finished under another configuration; it is never reused silently")
     })?;
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Layout;
+
+    /// Jobs × threads never exceed the cores: the default fills them, a larger `--jobs` or `--threads` is lowered
+    /// with a note saying why, and threads beyond a run's envs are not counted.
+    #[test]
+    fn jobs_times_threads_fit_the_cores() {
+        let cores = (8, "test");
+        let fill = Layout::choose(None, 2, 4, cores).unwrap();
+        assert_eq!((fill.jobs, fill.threads), (4, 2));
+        assert!(fill.notes.is_empty());
+        assert_eq!(fill.describe(), "4 jobs × 2 threads on 8 cores (test)");
+        let lowered = Layout::choose(Some(6), 2, 4, cores).unwrap();
+        assert_eq!((lowered.jobs, lowered.threads), (4, 2));
+        assert!(
+            lowered.describe().contains("--jobs 6 lowered to 4"),
+            "{lowered:?}"
+        );
+        let one_env = Layout::choose(None, 4, 1, cores).unwrap();
+        assert_eq!((one_env.jobs, one_env.threads), (8, 1));
+        assert!(one_env.describe().contains("a run of 1 env uses at most 1"));
+        let wide = Layout::choose(Some(3), 16, 32, cores).unwrap();
+        assert_eq!((wide.jobs, wide.threads), (1, 8));
+        assert!(wide.describe().contains("--threads 16 lowered to 8"));
+        assert!(Layout::choose(Some(2), 3, 4, (2, "slurm")).unwrap().jobs == 1);
+        for (jobs, threads) in [(Some(0), 1), (None, 0), (Some(100_000), 1), (None, 100_000)] {
+            assert!(
+                Layout::choose(jobs, threads, 4, cores).is_err(),
+                "{jobs:?} {threads}"
+            );
+        }
+    }
 }

@@ -21,9 +21,13 @@ pub struct Args {
     /// Where to write the script.
     #[arg(long, default_value = "reproduce.slurm")]
     pub out: PathBuf,
-    /// Cores per array task (`--cpus-per-task`); each task trains this many runs at once.
+    /// Cores per array task (`--cpus-per-task`); each task trains `cpus-per-task / threads` runs at once.
     #[arg(long, default_value_t = 2)]
     pub cpus_per_task: usize,
+    /// Worker threads per run (`reproduce --threads`, for runs of several environments); at most
+    /// `--cpus-per-task`, of which each array task runs `cpus-per-task / threads` jobs.
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
     /// Wall-time limit of one array task (`--time`, Slurm's `HH:MM:SS` or `D-HH:MM:SS`).
     #[arg(long, default_value = "04:00:00")]
     pub time: String,
@@ -78,7 +82,7 @@ fn checked_reproduce_args(args: &Args) -> anyhow::Result<crate::reproduce::Args>
         #[command(flatten)]
         args: crate::reproduce::Args,
     }
-    for forbidden in ["--shard", "--jobs", "--no-report"] {
+    for forbidden in ["--shard", "--jobs", "--threads", "--no-report"] {
         if args
             .reproduce_args
             .iter()
@@ -134,6 +138,14 @@ pub fn render(args: &Args, binary: &Path, workdir: &Path) -> anyhow::Result<Stri
     if args.cpus_per_task == 0 {
         bail!("--cpus-per-task must be at least 1");
     }
+    if args.threads == 0 || !args.cpus_per_task.is_multiple_of(args.threads) {
+        bail!(
+            "--threads {} must divide --cpus-per-task = {}: each array task runs cpus-per-task / threads runs \
+             of that many threads, and a remainder would be cores allocated for nothing",
+            args.threads,
+            args.cpus_per_task
+        );
+    }
     for value in [&args.time, &args.mem] {
         if value.is_empty() || value.chars().any(char::is_whitespace) {
             bail!("`{value}` is not a valid Slurm value (empty or with white space)");
@@ -177,9 +189,16 @@ pub fn render(args: &Args, binary: &Path, workdir: &Path) -> anyhow::Result<Stri
         "--shard".to_owned(),
         format!("\"${{SLURM_ARRAY_TASK_ID}}/{}\"", args.shards),
         "--jobs".to_owned(),
-        "\"${SLURM_CPUS_PER_TASK}\"".to_owned(),
+        if args.threads == 1 {
+            "\"${SLURM_CPUS_PER_TASK}\"".to_owned()
+        } else {
+            format!("\"$(( SLURM_CPUS_PER_TASK / {} ))\"", args.threads)
+        },
         "--no-report".to_owned(),
     ];
+    if args.threads > 1 {
+        command.extend(["--threads".to_owned(), args.threads.to_string()]);
+    }
     command.extend(args.reproduce_args.iter().map(|a| shell_quote(a)));
     text.push_str(&command.join(" "));
     text.push('\n');
@@ -214,12 +233,45 @@ mod tests {
             shards,
             out: PathBuf::from("x.slurm"),
             cpus_per_task: 2,
+            threads: 1,
             time: "04:00:00".into(),
             mem: "4G".into(),
             partition: Some("cpu".into()),
             account: None,
             reproduce_args: extra.iter().map(|s| (*s).to_owned()).collect(),
         }
+    }
+
+    /// With `--threads 4 --cpus-per-task 8`, each array task asks for 8 cores and runs 8 / 4 jobs of 4 threads; a
+    /// thread count that does not divide the cores is refused by name, and so is `--threads` after `--`.
+    #[test]
+    fn threads_divide_the_cores_of_an_array_task() {
+        let mut wide = args(2, &["--profile", "modern", "--set", "run.num_envs=8"]);
+        wide.cpus_per_task = 8;
+        wide.threads = 4;
+        let text = render(&wide, Path::new("/w/xtask"), Path::new("/w")).unwrap();
+        assert!(text.contains("#SBATCH --cpus-per-task=8\n"), "{text}");
+        assert!(
+            text.contains("--jobs \"$(( SLURM_CPUS_PER_TASK / 4 ))\" --no-report --threads 4 "),
+            "{text}"
+        );
+        wide.threads = 3;
+        let err = render(&wide, Path::new("/w/xtask"), Path::new("/w")).unwrap_err();
+        assert!(
+            err.to_string()
+                .contains("--threads 3 must divide --cpus-per-task = 8"),
+            "{err}"
+        );
+        let err = render(
+            &args(2, &["--threads", "2"]),
+            Path::new("/w/xtask"),
+            Path::new("/w"),
+        )
+        .unwrap_err();
+        assert!(
+            err.to_string().contains("`--threads` is set by the script"),
+            "{err}"
+        );
     }
 
     #[test]

@@ -2,9 +2,13 @@
 //!
 //! ```text
 //! cargo xtask train --task hopper --algo ppo-cim --profile paper --seed 0 --out DIR \
-//!     [--episodes N] [--set key=value ...] [--config file.toml] [--reach-trace FILE]
+//!     [--episodes N] [--set key=value ...] [--config file.toml] [--reach-trace FILE] [--threads T]
 //! ```
 //! Resumes when DIR holds an unfinished run of the same configuration; refuses a DIR whose configuration differs.
+//!
+//! `--threads T` steps the run's `run.num_envs` environments (`--set run.num_envs=8`, `modern` only) on T worker
+//! threads. It is not part of the configuration: every file of the run is the same for any T, so a run may be
+//! resumed on another number of threads.
 //!
 //! `--reach-trace FILE` writes, per update of this process, where an output-space CIM penalty stands under its own
 //! kernel (`divergence::batch::outputs_reach`): the share of output differences it repels and rewards, and the
@@ -53,6 +57,10 @@ pub struct Args {
     /// `cim.space = "outputs"` only).
     #[arg(long, value_name = "FILE")]
     pub reach_trace: Option<PathBuf>,
+    /// Worker threads stepping the run's environments (more than `run.num_envs` are not used); results do not
+    /// depend on it.
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
     /// Seconds between progress lines when stderr is not a terminal (a log file, Slurm's output).
     #[arg(long, value_name = "SECONDS", env = "XTASK_PROGRESS_EVERY", default_value = crate::progress::DEFAULT_EVERY_S,
           value_parser = crate::progress::parse_interval)]
@@ -115,7 +123,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
     };
     let run_progress = monitor.start(0);
     let mut trace_error = None;
-    let outcome = agents::run::train(&config, &out, |p| {
+    let outcome = agents::run::train_with_threads(&config, &out, args.threads, |p| {
         run_progress.update(p);
         if let (Some(t), None) = (trace.as_mut(), &trace_error) {
             trace_error = t.write(p).err();

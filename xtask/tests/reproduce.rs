@@ -286,10 +286,20 @@ fn kill_and_resume(reference: &Path, algos: &str, sets: &[&str], fault: &str) {
         stdout.contains(&format!("{finished} finished, {pending} to run")),
         "{fault}: {stdout}"
     );
-    // --jobs 4 over fewer pending runs starts only one worker per run, and says so.
+    // --jobs 4 is lowered to the cores (jobs × threads ≤ cores), and over fewer pending runs only one worker per run
+    // starts; the output says both.
+    let cores = std::env::var("SLURM_CPUS_PER_TASK")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+    let jobs = cores.min(4);
+    assert!(
+        stdout.contains(&format!("{jobs} job")) && stdout.contains(&format!("on {cores} cores")),
+        "{fault}: {stdout}"
+    );
     assert_eq!(
-        stdout.contains(&format!("starting {pending} workers, not 4")),
-        pending < 4,
+        stdout.contains(&format!("starting {pending} workers, not {jobs}")),
+        pending < jobs,
         "{fault}: {stdout}"
     );
     let resumed = result_files(&killed);
@@ -369,6 +379,7 @@ fn bad_arguments_name_the_value() {
         ("--seeds", "0..100000000000", "at most 10000"),
         ("--jobs", "100000", "--jobs 100000"),
         ("--jobs", "0", "--jobs 0"),
+        ("--threads", "0", "--threads 0"),
         // An override of a grid dimension filed Hopper runs under the folder names of the requested task.
         ("--set", "task=hopper", "contradicts --task swimmer"),
         ("--set", "policy.hidden=[100000,100000]", "policy.hidden"),
