@@ -501,7 +501,7 @@ fn restore_from_start_rng_and_actions_continues_bit_for_bit() {
         pool.reset(Some(11), batch.obs_mut()).unwrap();
         let mut rng = ChaCha8Rng::seed_from_u64(9);
         let mut since_reset: Vec<Vec<f64>> = vec![Vec::new(); n];
-        let mut draw = |rng: &mut ChaCha8Rng| -> Vec<f64> {
+        let draw = |rng: &mut ChaCha8Rng| -> Vec<f64> {
             (0..n * act_dim)
                 .map(|_| rng.random_range(-1.0..1.0))
                 .collect()

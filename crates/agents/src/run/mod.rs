@@ -61,7 +61,7 @@ use config_file::parse_task;
 pub use cpu_time::{ThreadCpuClock, thread_cpu_seconds};
 use eval::evaluate_both_in;
 use folder::load_state;
-use runner::{FirstStep, LoopState, Runner};
+use runner::{FirstStep, LoopState, Runner, TrainingEnvs};
 
 /// Reported to the progress callback after every update.
 #[derive(Clone, Debug, PartialEq)]
@@ -195,11 +195,16 @@ pub fn train_with_env_threads(
             &config_toml,
             &facts,
             out_dir,
-            env,
-            pool,
+            TrainingEnvs { env, pool },
         )?
     } else {
-        let state = LoopState::fresh(config, &config_toml, &facts, out_dir, env, pool)?;
+        let state = LoopState::fresh(
+            config,
+            &config_toml,
+            &facts,
+            out_dir,
+            TrainingEnvs { env, pool },
+        )?;
         (state, FirstStep::StartEpisode)
     };
     let mut runner = Runner::new(config, config_toml, &facts, out_dir, state, first_step)?;

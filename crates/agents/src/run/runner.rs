@@ -53,6 +53,15 @@ pub(super) struct LoopState {
     episodes_csv: CsvAppender,
 }
 
+/// The training environments: the one env, and the pool when `run.num_envs` > 1 (then the env only gives the
+/// spaces).
+pub(super) struct TrainingEnvs {
+    /// The one env (built for the run's facts in any case).
+    pub(super) env: Box<dyn Env + Send>,
+    /// The pool of `run.num_envs` > 1 envs, not yet reset.
+    pub(super) pool: Option<EnvPool>,
+}
+
 /// What the run does before its first rollout.
 pub(super) enum FirstStep {
     /// Resume mid-episode: replay the checkpointed episode's actions.
@@ -73,9 +82,9 @@ impl LoopState {
         config_toml: &str,
         facts: &Facts,
         out_dir: &Path,
-        mut env: Box<dyn Env + Send>,
-        pool: Option<EnvPool>,
+        envs: TrainingEnvs,
     ) -> Result<Self> {
+        let TrainingEnvs { mut env, pool } = envs;
         write_atomic(&out_dir.join(files::CONFIG), config_toml.as_bytes())?;
         let (low, high) = (env.action_space().low(), env.action_space().high());
         let mut init_rng =
@@ -135,9 +144,9 @@ impl LoopState {
         config_toml: &str,
         facts: &Facts,
         out_dir: &Path,
-        env: Box<dyn Env + Send>,
-        pool: Option<EnvPool>,
+        envs: TrainingEnvs,
     ) -> Result<(Self, FirstStep)> {
+        let TrainingEnvs { env, pool } = envs;
         if checkpoint.config_toml != config_toml {
             return Err(AgentError::Checkpoint {
                 path: checkpoint_path.to_owned(),

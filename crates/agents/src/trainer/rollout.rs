@@ -98,7 +98,7 @@ impl Rollout {
     /// The row ranges advantages are estimated over: one per environment's segment, or the whole buffer.
     pub fn segments(&self) -> Vec<std::ops::Range<usize>> {
         if self.segment_ends.is_empty() {
-            return vec![0..self.len()];
+            return std::iter::once(0..self.len()).collect();
         }
         let mut start = 0;
         self.segment_ends
