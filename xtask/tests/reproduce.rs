@@ -348,6 +348,31 @@ fn killed_grids_resume_to_the_uninterrupted_results() {
     let _ = std::fs::remove_dir_all(&limit_reference);
 }
 
+/// The same with four environments per run (fixed-length rollouts of 16 steps per env, so that the paper's episode
+/// budget applies): SIGKILL after Pendulum's fifth update, one past the checkpoint after its fourth (64 steps into
+/// every env's 120-step episode), inside its eighth checkpoint write, and after the 26th update of the grid (Pendulum
+/// has 23: all four envs end their episodes at steps 120, 240 and 360, the budget of 12; so this is Hopper's third,
+/// where terminations end the envs' episodes at different steps); the resumed grid's files equal the uninterrupted
+/// grid's.
+#[test]
+fn killed_grids_of_four_envs_resume_to_the_uninterrupted_results() {
+    let pool = [
+        "run.num_envs=4",
+        "update.trigger=rollout",
+        "update.batch_size=16",
+    ];
+    let reference = scratch("fault-pool-reference");
+    run_ok(xtask().args(fault_grid(&reference, "ppo-clip", &pool, "1")));
+    let config =
+        std::fs::read_to_string(reference.join("paper/pendulum/ppo-clip/seed-3/config.toml"))
+            .expect("config.toml");
+    assert!(config.contains("num_envs = 4"), "{config}");
+    for fault in ["update:5", "checkpoint:8", "update:26"] {
+        kill_and_resume(&reference, "ppo-clip", &pool, fault);
+    }
+    let _ = std::fs::remove_dir_all(&reference);
+}
+
 /// The long version (minutes): every kill point of every algorithm's grid. Run it with
 /// `cargo test --release -p xtask --test reproduce -- --ignored every_kill_point`.
 #[test]
