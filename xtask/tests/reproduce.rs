@@ -286,10 +286,20 @@ fn kill_and_resume(reference: &Path, algos: &str, sets: &[&str], fault: &str) {
         stdout.contains(&format!("{finished} finished, {pending} to run")),
         "{fault}: {stdout}"
     );
-    // --jobs 4 over fewer pending runs starts only one worker per run, and says so.
+    // --jobs 4 is lowered to the cores (jobs × threads ≤ cores), and over fewer pending runs only one worker per run
+    // starts; the output says both.
+    let cores = std::env::var("SLURM_CPUS_PER_TASK")
+        .ok()
+        .and_then(|v| v.parse::<usize>().ok())
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from));
+    let jobs = cores.min(4);
+    assert!(
+        stdout.contains(&format!("{jobs} job")) && stdout.contains(&format!("on {cores} cores")),
+        "{fault}: {stdout}"
+    );
     assert_eq!(
-        stdout.contains(&format!("starting {pending} workers, not 4")),
-        pending < 4,
+        stdout.contains(&format!("starting {pending} workers, not {jobs}")),
+        pending < jobs,
         "{fault}: {stdout}"
     );
     let resumed = result_files(&killed);
@@ -338,6 +348,31 @@ fn killed_grids_resume_to_the_uninterrupted_results() {
     let _ = std::fs::remove_dir_all(&limit_reference);
 }
 
+/// The same with four environments per run (fixed-length rollouts of 16 steps per env, so that the paper's episode
+/// budget applies): SIGKILL after Pendulum's fifth update, one past the checkpoint after its fourth (64 steps into
+/// every env's 120-step episode), inside its eighth checkpoint write, and after the 26th update of the grid (Pendulum
+/// has 23: all four envs end their episodes at steps 120, 240 and 360, the budget of 12; so this is Hopper's third,
+/// where terminations end the envs' episodes at different steps); the resumed grid's files equal the uninterrupted
+/// grid's.
+#[test]
+fn killed_grids_of_four_envs_resume_to_the_uninterrupted_results() {
+    let pool = [
+        "run.num_envs=4",
+        "update.trigger=rollout",
+        "update.batch_size=16",
+    ];
+    let reference = scratch("fault-pool-reference");
+    run_ok(xtask().args(fault_grid(&reference, "ppo-clip", &pool, "1")));
+    let config =
+        std::fs::read_to_string(reference.join("paper/pendulum/ppo-clip/seed-3/config.toml"))
+            .expect("config.toml");
+    assert!(config.contains("num_envs = 4"), "{config}");
+    for fault in ["update:5", "checkpoint:8", "update:26"] {
+        kill_and_resume(&reference, "ppo-clip", &pool, fault);
+    }
+    let _ = std::fs::remove_dir_all(&reference);
+}
+
 /// The long version (minutes): every kill point of every algorithm's grid. Run it with
 /// `cargo test --release -p xtask --test reproduce -- --ignored every_kill_point`.
 #[test]
@@ -369,6 +404,7 @@ fn bad_arguments_name_the_value() {
         ("--seeds", "0..100000000000", "at most 10000"),
         ("--jobs", "100000", "--jobs 100000"),
         ("--jobs", "0", "--jobs 0"),
+        ("--threads", "0", "--threads 0"),
         // An override of a grid dimension filed Hopper runs under the folder names of the requested task.
         ("--set", "task=hopper", "contradicts --task swimmer"),
         ("--set", "policy.hidden=[100000,100000]", "policy.hidden"),

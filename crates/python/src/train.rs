@@ -108,7 +108,7 @@ fn train(
     let out = out.unwrap_or_else(|| agents::run::default_out_dir(&config));
     let mut interrupt: Option<PyErr> = None;
     let outcome = py.detach(|| {
-        agents::run::train_interruptible(&config, &out, |_| {
+        agents::run::train_interruptible(&config, &out, 1, |_| {
             // Python's signal handlers run only on the main thread holding the GIL: take it once per update to let
             // them run, and stop at a KeyboardInterrupt (or any exception a handler raises).
             match Python::attach(|py| py.check_signals()) {
