@@ -9,7 +9,9 @@ use clap::{Parser, Subcommand};
 
 mod ablation;
 mod baselines;
+mod committed;
 mod env_trace;
+mod eta;
 mod eval;
 mod grid;
 mod progress;

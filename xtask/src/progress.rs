@@ -5,11 +5,12 @@
 //! end: runs done/total, this process's episodes, its env steps/s and episodes/s, and the ETA.
 //!
 //! Rates and the ETA count only this process's work: a resumed run reports what it restored from its checkpoint
-//! (`agents::run::Progress::restored_*`), and that is left out. The ETA weighs every unfinished run by its expected
-//! cost, its remaining budget times its task's cost per unit of budget, not by the number of runs (a Humanoid run
-//! costs ~7× a Swimmer run). The cost per unit is measured in this process for each (task, budget unit) that has run
-//! here, and for the others it is the task's relative cost per env step (`prior_us_per_step`, from the figures of
-//! docs/PERFORMANCE.md) scaled by how fast this machine ran the measured work.
+//! (`agents::run::Progress::restored_*`), and that is left out. The ETA (`eta.rs`) weighs every unfinished run by
+//! its expected cost, not by the number of runs (a Humanoid run costs ~7× a Swimmer run): the CPU time of its
+//! committed record when `docs/results/` holds one of the same configuration (set by [`Monitor::set_costs`]),
+//! following the record's episode lengths within the run, and otherwise its budget times its task's relative cost
+//! per env step (`prior_us_per_step`, from the figures of docs/PERFORMANCE.md). Those costs are only weights: this
+//! machine's speed is measured as the runs go, and the runs are laid out over the workers as the pool hands them out.
 //!
 //! An interrupt (SIGINT or SIGTERM: Ctrl-C, `kill`, Slurm's `scancel` and time limit) prints the exact command that
 //! resumes and exits with status 128 + the signal's number. Nothing needs saving first: every result file is written
@@ -68,7 +69,7 @@ impl RunPlan {
 
     /// Relative cost of one unit of budget before anything is measured: µs per env step on the project's machine
     /// times the steps a unit holds (the episode cap for episode budgets, an upper bound for tasks that terminate).
-    fn prior_per_unit(&self) -> f64 {
+    pub fn prior_per_unit(&self) -> f64 {
         let steps_per_unit = match self.unit {
             BudgetUnit::Episodes => self.episode_cap.max(1) as f64,
             BudgetUnit::EnvSteps => 1.0,
@@ -113,65 +114,6 @@ pub fn prior_us_per_step(task: &str, learner: bool) -> f64 {
     let learner_us = HOPPER_LEARNER_US
         + (obs_dim - 11.0) * (HUMANOID_LEARNER_US - HOPPER_LEARNER_US) / (376.0 - 11.0);
     physics + learner_us.max(0.0)
-}
-
-/// Work this process has done on one class of runs.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Work {
-    /// Runs of one class share their measured cost per unit.
-    pub class: String,
-    /// Relative cost per unit before measurement ([`prior_us_per_step`] × steps per unit).
-    pub prior_per_unit: f64,
-    /// Units of budget done by this process (restored ones excluded).
-    pub units: f64,
-    /// Seconds this process spent on them (per run, so parallel runs add up).
-    pub seconds: f64,
-}
-
-/// What is left of one unfinished run.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Pending {
-    /// As [`Work::class`].
-    pub class: String,
-    /// As [`Work::prior_per_unit`].
-    pub prior_per_unit: f64,
-    /// Units of budget left.
-    pub units: f64,
-}
-
-/// Seconds until every pending run is done on `jobs` parallel workers, or `None` before anything was measured.
-///
-/// Each pending run costs its units × its class's measured seconds per unit, or, for a class not measured yet, × its
-/// prior cost per unit × (measured seconds ÷ the prior cost of the measured work). The runs are spread over the
-/// workers, but one run cannot be shared: the ETA is the larger of total ÷ jobs and the most expensive single run.
-pub fn eta_seconds(pending: &[Pending], work: &[Work], jobs: usize) -> Option<f64> {
-    if pending.iter().all(|p| p.units <= 0.0) {
-        return Some(0.0);
-    }
-    let measured_s: f64 = work.iter().map(|w| w.seconds).sum();
-    let measured_prior: f64 = work.iter().map(|w| w.units * w.prior_per_unit).sum();
-    if !(measured_s > 0.0 && measured_prior > 0.0) {
-        return None;
-    }
-    let scale = measured_s / measured_prior;
-    let per_unit = |pending: &Pending| {
-        let (seconds, units) = work
-            .iter()
-            .filter(|w| w.class == pending.class)
-            .fold((0.0, 0.0), |(s, u), w| (s + w.seconds, u + w.units));
-        if units > 0.0 {
-            seconds / units
-        } else {
-            pending.prior_per_unit * scale
-        }
-    };
-    let costs: Vec<f64> = pending
-        .iter()
-        .map(|p| p.units.max(0.0) * per_unit(p))
-        .collect();
-    let total: f64 = costs.iter().sum();
-    let longest = costs.iter().copied().fold(0.0, f64::max);
-    Some((total / jobs.max(1) as f64).max(longest))
 }
 
 /// One run's position in its budget, shown when the process trains a single run.
@@ -286,6 +228,8 @@ struct RunState {
 #[derive(Debug)]
 pub struct Tracker {
     runs: Vec<RunState>,
+    /// Each run's expected cost, in the order of `runs` (the priors until [`Tracker::set_costs`]).
+    costs: Vec<crate::eta::RunCost>,
     finished_before: usize,
     jobs: usize,
     single: bool,
@@ -295,7 +239,12 @@ impl Tracker {
     /// `plans` are the runs this process is to train; `finished_before` more runs of the invocation were already
     /// done. `single` shows the one run's budget on the line (`train`).
     pub fn new(plans: Vec<RunPlan>, finished_before: usize, jobs: usize, single: bool) -> Tracker {
+        let costs = plans
+            .iter()
+            .map(|plan| crate::eta::RunCost::prior(plan.prior_per_unit(), plan.budget))
+            .collect();
         Tracker {
+            costs,
             runs: plans
                 .into_iter()
                 .map(|plan| RunState {
@@ -315,6 +264,13 @@ impl Tracker {
             finished_before,
             jobs: jobs.max(1),
             single,
+        }
+    }
+
+    /// Replaces the runs' expected costs (one per plan, in order; a shorter list keeps the priors of the rest).
+    pub fn set_costs(&mut self, costs: Vec<crate::eta::RunCost>) {
+        for (slot, cost) in self.costs.iter_mut().zip(costs) {
+            *slot = cost;
         }
     }
 
@@ -364,26 +320,21 @@ impl Tracker {
 
     /// The line's content `elapsed_s` seconds after the process started.
     pub fn snapshot(&self, elapsed_s: f64) -> Snapshot {
-        let mut work = Vec::new();
-        let mut pending = Vec::new();
-        for run in &self.runs {
-            let done_here = run.units.saturating_sub(run.restored_units);
-            if done_here > 0 && run.seconds > 0.0 {
-                work.push(Work {
-                    class: run.plan.class(),
-                    prior_per_unit: run.plan.prior_per_unit(),
-                    units: done_here as f64,
-                    seconds: run.seconds,
-                });
-            }
-            if !run.finished && !run.failed {
-                pending.push(Pending {
-                    class: run.plan.class(),
-                    prior_per_unit: run.plan.prior_per_unit(),
-                    units: run.plan.budget.saturating_sub(run.units) as f64,
-                });
-            }
-        }
+        let statuses: Vec<crate::eta::RunStatus> = self
+            .runs
+            .iter()
+            .zip(&self.costs)
+            .map(|(run, cost)| crate::eta::RunStatus {
+                cost: cost.clone(),
+                class: run.plan.class(),
+                units: run.units as f64,
+                restored_units: run.restored_units as f64,
+                seconds: run.seconds,
+                running: run.running,
+                done: run.finished || run.failed,
+                budget: run.plan.budget as f64,
+            })
+            .collect();
         let budget = match (self.single, self.runs.first()) {
             (true, Some(run)) => Some(Budget {
                 done: run.units,
@@ -409,7 +360,7 @@ impl Tracker {
                 .map(|r| r.env_steps.saturating_sub(r.restored_env_steps))
                 .sum(),
             budget,
-            eta_s: eta_seconds(&pending, &work, self.jobs),
+            eta_s: crate::eta::eta_seconds(&statuses, self.jobs),
         }
     }
 
@@ -557,6 +508,11 @@ impl Monitor {
             overall,
             reporter,
         }
+    }
+
+    /// Sets the runs' expected costs (see [`Tracker::set_costs`]), e.g. from the committed records.
+    pub fn set_costs(&self, costs: Vec<crate::eta::RunCost>) {
+        lock(&self.tracker).set_costs(costs);
     }
 
     /// Run `index` of the plans starts; its handle takes its reports.
@@ -872,40 +828,6 @@ mod tests {
             "progress: runs 0/1 done, 1 running | 800/10000 episodes | this process: 0 episodes, 0 steps/s, \
              0.0 episodes/s | elapsed 0s | eta -"
         );
-    }
-
-    #[test]
-    fn eta_weighs_runs_by_cost_and_spreads_them_over_the_jobs() {
-        // Hopper measured at 50 s for 100 units (0.5 s/unit) against a prior of 2 per unit: scale 50 / 200 = 0.25.
-        let work = [Work {
-            class: "hopper".into(),
-            prior_per_unit: 2.0,
-            units: 100.0,
-            seconds: 50.0,
-        }];
-        let pending = [
-            // Measured class: 200 units × 0.5 s = 100 s.
-            Pending {
-                class: "hopper".into(),
-                prior_per_unit: 2.0,
-                units: 200.0,
-            },
-            // Unmeasured class: 100 units × prior 8 × scale 0.25 = 200 s.
-            Pending {
-                class: "humanoid".into(),
-                prior_per_unit: 8.0,
-                units: 100.0,
-            },
-        ];
-        assert_eq!(eta_seconds(&pending, &work, 1), Some(300.0));
-        // Two jobs: 300 / 2 = 150 s, but the Humanoid run alone takes 200 s.
-        assert_eq!(eta_seconds(&pending, &work, 2), Some(200.0));
-        // Four cheap runs of 100 s each on two jobs: 200 s.
-        let cheap = vec![pending[0].clone(); 4];
-        assert_eq!(eta_seconds(&cheap, &work, 2), Some(200.0));
-        // Nothing measured yet: no ETA; nothing left: zero.
-        assert_eq!(eta_seconds(&pending, &[], 2), None);
-        assert_eq!(eta_seconds(&[], &[], 2), Some(0.0));
     }
 
     #[test]

@@ -17,7 +17,8 @@ pub struct Args {
     /// A folder to search for run folders (repeatable; default `results`).
     #[arg(long = "results", value_name = "DIR")]
     pub results: Vec<PathBuf>,
-    /// Output folder (default `results/<profile>/report/`; with several profiles, one sub-folder each).
+    /// Output folder (default: under the one `--results DIR`, `DIR/<profile>/report/` or `DIR/report/`; with
+    /// several `--results`, required).
     #[arg(long, value_name = "DIR")]
     pub out: Option<PathBuf>,
     /// Report only this profile (default: every profile found, each separately).
@@ -66,6 +67,7 @@ impl Args {
             resamples: self.resamples,
             bootstrap_seed: self.bootstrap_seed,
             formats: self.formats,
+            committed: None,
         }
     }
 }

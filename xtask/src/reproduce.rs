@@ -87,6 +87,10 @@ pub struct Args {
     /// finished run whose recorded configuration differs from the requested one is an error.
     #[arg(long, value_name = "NAME")]
     pub variant: Option<String>,
+    /// The committed records tree whose runs weigh the ETA and which every finished run is checked against
+    /// (default: this checkout's `docs/results`).
+    #[arg(long, value_name = "DIR")]
+    pub committed: Option<PathBuf>,
 }
 
 /// What every run of one invocation shares.
@@ -208,17 +212,57 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
             pending.push(run.clone());
         }
     }
+    let committed_root = args
+        .committed
+        .clone()
+        .unwrap_or_else(crate::committed::default_root);
+    let expected = runs
+        .iter()
+        .map(|run| Ok((run.clone(), expected_of(&plan, run)?)))
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let costs = pending
+        .iter()
+        .map(|run| {
+            let wanted = expected_of(&plan, run)?;
+            Ok(crate::committed::cost_of(
+                &committed_root,
+                run,
+                &wanted,
+                &run_plan(&plan, run)?,
+            ))
+        })
+        .collect::<anyhow::Result<Vec<_>>>()?;
+    let planned_jobs = args
+        .jobs
+        .unwrap_or_else(|| std::thread::available_parallelism().map_or(1, usize::from))
+        .clamp(1, MAX_JOBS);
     println!(
-        "reproduce: profile `{profile}`, shard {}: {} runs, {} finished, {} to run",
+        "reproduce: profile `{profile}`, shard {}: {} runs, {} finished, {} to run; {}",
         shard,
         runs.len(),
         runs.len() - pending.len(),
-        pending.len()
+        pending.len(),
+        crate::committed::first_line(&committed_root, &expected, &costs, planned_jobs)
     );
 
     let jobs = workers(args.jobs, pending.len())?;
     let finished_before = runs.len() - pending.len();
-    let failures = run_pool(&plan, pending, finished_before, jobs, args.progress_every)?;
+    let failures = run_pool(
+        &plan,
+        pending,
+        costs,
+        finished_before,
+        jobs,
+        args.progress_every,
+    )?;
+    let comparison = committed_root.is_dir().then(|| {
+        crate::committed::compare(
+            &plan.results,
+            &committed_root,
+            &expected,
+            plan.variant.as_deref(),
+        )
+    });
 
     if !args.no_report {
         let profile_root = plan.results.join(plan.folder());
@@ -232,6 +276,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
                 results: roots,
                 out: Some(out.clone()),
                 profile: Some(plan.folder()),
+                committed: comparison.clone(),
                 ..::report::Options::default()
             };
             ::report::generate(&report_args)
@@ -243,6 +288,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         "reproduce: done in {:.1} s",
         started.elapsed().as_secs_f64()
     );
+    print_comparison("reproduce", comparison.as_ref(), &committed_root);
     if !failures.is_empty() {
         for (run, error) in &failures {
             eprintln!("reproduce: {run} failed: {error:#}");
@@ -330,6 +376,7 @@ fn workers(requested: Option<usize>, pending: usize) -> anyhow::Result<usize> {
 fn run_pool(
     plan: &Plan,
     pending: Vec<RunKey>,
+    costs: Vec<crate::eta::RunCost>,
     finished_before: usize,
     jobs: usize,
     progress_every: Duration,
@@ -348,6 +395,7 @@ fn run_pool(
         jobs,
         false,
     );
+    monitor.set_costs(costs);
     let queue = Mutex::new(pending.into_iter().enumerate().collect::<VecDeque<_>>());
     let failures = Mutex::new(Vec::new());
     std::thread::scope(|scope| {
@@ -396,6 +444,39 @@ fn run_plan(plan: &Plan, run: &RunKey) -> anyhow::Result<RunPlan> {
             learner: true,
         }
     })
+}
+
+/// What a committed record of `run` must have been made with to stand for it (`committed.rs`).
+fn expected_of(plan: &Plan, run: &RunKey) -> anyhow::Result<crate::committed::Expected> {
+    Ok(if Baseline::from_name(&run.algo).is_some() {
+        let reference = baseline_reference(plan, run)?;
+        crate::committed::Expected::Baseline {
+            episode_cap: reference.run.episode_cap,
+            episodes: reference.eval.episodes,
+        }
+    } else {
+        crate::committed::Expected::Trained(Box::new(run_config(plan, run)?))
+    })
+}
+
+/// The end of the output: "N of M runs identical to the committed records", and each that differs with its first
+/// difference. A difference is a finding, not a failure.
+pub fn print_comparison(
+    command: &str,
+    comparison: Option<&::report::committed::Comparison>,
+    root: &std::path::Path,
+) {
+    let Some(comparison) = comparison else {
+        println!(
+            "{command}: no committed records tree at {}: nothing to compare the runs with",
+            root.display()
+        );
+        return;
+    };
+    println!("{command}: {}", comparison.summary());
+    for (run, what) in &comparison.differing {
+        println!("{command}:   {run} differs from its committed record: {what}");
+    }
 }
 
 /// The configuration whose episode cap and test-episode count a baseline of `run.task` uses.

@@ -57,6 +57,9 @@ pub struct Args {
     #[arg(long, value_name = "SECONDS", env = "XTASK_PROGRESS_EVERY", default_value = crate::progress::DEFAULT_EVERY_S,
           value_parser = crate::progress::parse_interval)]
     pub progress_every: Duration,
+    /// The committed records tree the finished run is checked against (default: this checkout's `docs/results`).
+    #[arg(long, value_name = "DIR")]
+    pub committed: Option<PathBuf>,
 }
 
 /// Parses `key=value` pairs.
@@ -159,7 +162,39 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         summary.eval.mean,
         summary.eval.std
     );
+    check_against_committed(args, &config, &out);
     Ok(())
+}
+
+/// Says whether the finished run is identical to its committed record (same profile, task, algorithm, seed and
+/// configuration), or its first difference; a difference is a finding, not an error.
+fn check_against_committed(args: &Args, config: &agents::config::Config, out: &std::path::Path) {
+    let root = args
+        .committed
+        .clone()
+        .unwrap_or_else(crate::committed::default_root);
+    let run = runs::RunKey::new(
+        runs::key::profile_label(&config.profile, config.variant.as_deref()),
+        &config.task,
+        config.algo.as_str(),
+        config.seed,
+    );
+    let mut comparison = ::report::committed::Comparison {
+        tree: root.display().to_string(),
+        ..Default::default()
+    };
+    let expected = crate::committed::Expected::Trained(Box::new(config.clone()));
+    if root.is_dir() && run.dir(&root).canonicalize().ok() != out.canonicalize().ok() {
+        crate::committed::add_run(
+            &mut comparison,
+            out,
+            &root,
+            &run,
+            &expected,
+            config.variant.as_deref(),
+        );
+    }
+    crate::reproduce::print_comparison("train", root.is_dir().then_some(&comparison), &root);
 }
 
 /// The `--reach-trace` CSV: one row per update of this process.

@@ -13,6 +13,15 @@ pub enum ReportError {
     /// A statistic's settings are outside their domain (e.g. zero bootstrap resamples).
     #[error(transparent)]
     Stats(#[from] stats::StatsError),
+    /// No `--out` with several result roots: no one of them is where the report belongs.
+    #[error(
+        "several result roots ({roots}) and no output folder: pass --out DIR (a report is written beside what it \
+         reads, never under the current directory by accident)"
+    )]
+    OutNeeded {
+        /// The roots, as given.
+        roots: String,
+    },
     /// The file system refused.
     #[error("{action} {path}: {source}")]
     Io {

@@ -13,7 +13,7 @@
 //! the same run in two places is an error naming both unless the files are identical or the records
 //! agree. Every table and figure comes from what a record holds (raw logs are binned as a record
 //! bins them), so a report from records equals the report from the raw folders. Outputs, per
-//! profile, into [`Options::out`] (default `results/<profile>/report/`): `table3.md/.csv`, `stats.md/.csv`,
+//! profile, into [`Options::out`] (default beside the one results root: [`default_out`]): `table3.md/.csv`, `stats.md/.csv`,
 //! `verdicts.md`, `answer.md/.csv`, `eval_modes.md`, `health.md`, `report.md`, and the figures
 //! `fig2_kl_<a-d>`, `fig3_dkl_<a-d>`, `fig4_<task>`, `fig5_<task>`, `fig_performance_profiles` as PNG
 //! and SVG, or PNG alone with [`figures::Formats::Png`] (see [`figures`] for how text is rendered without system
@@ -27,6 +27,7 @@
 //! The report links no simulator: it reads what runs wrote, and draws Figures 2–3 from `divergence`.
 
 pub mod answer;
+pub mod committed;
 pub mod curves;
 pub mod error;
 pub mod figures;
@@ -55,7 +56,8 @@ pub const BASELINES: [&str; 2] = ["random", "zero"];
 pub struct Options {
     /// The folders to search for run folders and records (none: `results`).
     pub results: Vec<PathBuf>,
-    /// Output folder (default `results/<profile>/report/`; with several profiles, one sub-folder each).
+    /// Output folder (default: beside the one results root, see [`default_out`]; with several profiles, one
+    /// sub-folder each).
     pub out: Option<PathBuf>,
     /// Report only this profile (default: every profile found, each separately).
     pub profile: Option<String>,
@@ -71,6 +73,9 @@ pub struct Options {
     pub bootstrap_seed: u64,
     /// Figure files: PNG and SVG, or PNG alone (what `docs/results/` commits; the reports then link no SVG).
     pub formats: figures::Formats,
+    /// How the runs compare with the committed records (`cargo xtask reproduce` fills it): a section of
+    /// `report.md` when set.
+    pub committed: Option<committed::Comparison>,
 }
 
 impl Default for Options {
@@ -85,6 +90,7 @@ impl Default for Options {
             resamples: 10_000,
             bootstrap_seed: 0,
             formats: figures::Formats::PngSvg,
+            committed: None,
         }
     }
 }
@@ -154,12 +160,37 @@ pub fn generate(args: &Options) -> Result<Vec<Written>, ReportError> {
         let out = match &args.out {
             Some(out) if several => out.join(&profile),
             Some(out) => out.clone(),
-            None => PathBuf::from("results").join(&profile).join("report"),
+            None => default_out(&roots, &profile, several)?,
         };
         let selected: Vec<&Run> = runs.values().filter(|r| r.key.profile == profile).collect();
         written.push(write_profile(&profile, &selected, &out, args)?);
     }
     Ok(written)
+}
+
+/// Where a profile's report goes without [`Options::out`]: beside what it reads, never under the current directory
+/// by accident. One root `DIR` laid out as a results root (`DIR/<profile>/` exists, as `reproduce` writes it):
+/// `DIR/<profile>/report/`; one root that is itself a profile's folder or any other tree: `DIR/report/`
+/// (`DIR/report/<profile>/` when it holds several profiles). Several roots name no one place: an error asking for
+/// `--out`.
+pub fn default_out(
+    roots: &[PathBuf],
+    profile: &str,
+    several: bool,
+) -> Result<PathBuf, ReportError> {
+    let [root] = roots else {
+        return Err(ReportError::OutNeeded {
+            roots: display_paths(roots),
+        });
+    };
+    let profile_dir = root.join(profile);
+    Ok(if profile_dir.is_dir() {
+        profile_dir.join("report")
+    } else if several {
+        root.join("report").join(profile)
+    } else {
+        root.join("report")
+    })
 }
 
 fn display_paths(paths: &[PathBuf]) -> String {
@@ -249,6 +280,7 @@ fn write_profile(
         ),
         1,
     );
+    let report = committed::insert_section(report, args.committed.as_ref());
     put("report.md", &report)?;
     let figures = answer
         .figure
