@@ -172,7 +172,8 @@ fn episode_curve(series: &runs::record::Series, budget: u64) -> Option<Vec<(f64,
         steps += mean.unwrap_or(0.0) * n;
         points.push((episodes, steps));
     }
-    if !(steps > 0.0) {
+    // Also refuses a NaN sum.
+    if steps.partial_cmp(&0.0) != Some(std::cmp::Ordering::Greater) {
         return None;
     }
     Some(points.into_iter().map(|(e, s)| (e, s / steps)).collect())
@@ -331,6 +332,9 @@ mod tests {
             None
         );
     }
+    /// A machine's slowdown against the committed one, by task.
+    type Factor<'a> = &'a dyn Fn(&str) -> f64;
+
     /// One run of a replayed grid: its plan, its cost as the estimator knows it, and how long it really takes.
     struct Replayed {
         plan: crate::progress::RunPlan,
@@ -340,7 +344,7 @@ mod tests {
 
     /// The committed grid of `profile` (its tasks × algorithms × `seeds`, baselines after the algorithms, in
     /// `reproduce`'s order), each run taking its committed CPU time × its task's machine factor.
-    fn committed_grid(profile: &str, seeds: &[u64], factor: &dyn Fn(&str) -> f64) -> Vec<Replayed> {
+    fn committed_grid(profile: &str, seeds: &[u64], factor: Factor<'_>) -> Vec<Replayed> {
         let root = crate::committed::default_root();
         let tasks: Vec<String> = crate::grid::PAPER_TASKS
             .iter()
@@ -468,8 +472,7 @@ mod tests {
             "ant" => 3.5,
             _ => 2.8,
         };
-        let factors: [(&str, &dyn Fn(&str) -> f64); 2] =
-            [("uniform 3.2x", &uniform), ("by task", &by_task)];
+        let factors: [(&str, Factor<'_>); 2] = [("uniform 3.2x", &uniform), ("by task", &by_task)];
         for (profile, seeds) in [("quick", &[0][..]), ("paper", &[0, 1, 2, 3][..])] {
             for (name, factor) in factors {
                 let grid = committed_grid(profile, seeds, factor);
