@@ -33,7 +33,7 @@ fn mujoco_task(name: &str) -> PyResult<Task> {
     if !task.spec().needs_mujoco {
         return Err(PyValueError::new_err(format!(
             "task {task} is not a MuJoCo task; ppo_cim's Gymnasium environments are {}",
-            Task::MUJOCO.map(Task::name).join(", ")
+            Task::SUITE.map(Task::name).join(", ")
         )));
     }
     Ok(task)
@@ -65,7 +65,7 @@ fn lock<T>(m: &Mutex<T>) -> MutexGuard<'_, T> {
 #[pyfunction]
 fn mujoco_tasks(py: Python<'_>) -> PyResult<Bound<'_, PyList>> {
     let list = PyList::empty(py);
-    for task in Task::MUJOCO {
+    for task in Task::SUITE {
         let spec = task.spec();
         let d = PyDict::new(py);
         d.set_item("name", spec.name)?;

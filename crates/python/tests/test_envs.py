@@ -27,7 +27,19 @@ def rel(a, b):
 
 
 def test_every_rust_task_is_registered():
-    assert GYM_IDS == ["Swimmer-v4", "Reacher-v4", "Hopper-v4", "Walker2d-v4", "Ant-v4", "Humanoid-v4"]
+    assert GYM_IDS == [
+        "Swimmer-v4",
+        "Reacher-v4",
+        "Hopper-v4",
+        "Walker2d-v4",
+        "Ant-v4",
+        "Humanoid-v4",
+        "HalfCheetah-v4",
+        "InvertedPendulum-v4",
+        "InvertedDoublePendulum-v4",
+        "Pusher-v4",
+        "HumanoidStandup-v4",
+    ]
 
 
 @pytest.mark.parametrize("gym_id", GYM_IDS)

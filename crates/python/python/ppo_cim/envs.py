@@ -1,6 +1,6 @@
 """The Rust MuJoCo tasks as Gymnasium environments.
 
-Each task of the Rust registry (``envs::Task::MUJOCO``) is registered as ``ppo_cim/<Gymnasium id>`` with the time
+Each MuJoCo task of the Rust registry (``envs::Task::SUITE``: Gymnasium's eleven v4 tasks) is registered as ``ppo_cim/<Gymnasium id>`` with the time
 limit of Gymnasium 0.29.1's registration, so ``gymnasium.make("ppo_cim/Hopper-v4")`` is Gymnasium's Hopper-v4 on the
 project's simulator: same observation and action spaces, reward, termination, truncation, info keys and reset
 distributions (not the same random bits: the Rust tasks draw from their own ChaCha8 stream, not NumPy's PCG64).
@@ -76,6 +76,16 @@ _TASK_KWARGS = {
         "reset_noise_scale": 1e-2,
         "exclude_current_positions_from_observation": True,
     },
+    "HalfCheetah-v4": {
+        "forward_reward_weight": 1.0,
+        "ctrl_cost_weight": 0.1,
+        "reset_noise_scale": 0.1,
+        "exclude_current_positions_from_observation": True,
+    },
+    "InvertedPendulum-v4": {},
+    "InvertedDoublePendulum-v4": {},
+    "Pusher-v4": {},
+    "HumanoidStandup-v4": {},
 }
 _RENDER_KWARGS = {"render_mode": None, "width": 480, "height": 480, "camera_id": None, "camera_name": None}
 # The keywords the Rust tasks implement for any value (the others are fixed at Gymnasium's default).
