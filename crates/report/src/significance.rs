@@ -4,6 +4,7 @@ use std::fmt::Write as _;
 
 use crate::paper::{self, CIM_ALGOS};
 use crate::table::Cells;
+use crate::tabular::Table;
 use stats::{self, Bootstrap, Interval, StatsError, Welch};
 
 /// Significance level of every test in the report.
@@ -86,12 +87,345 @@ pub fn p_value_csv(p: f64) -> String {
     }
 }
 
-/// `stats.md` and `stats.csv`.
-pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, String) {
+/// One (task, algorithm) cell's IQM over seeds with its bootstrap interval.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CellIqm {
+    /// The task.
+    pub task: String,
+    /// The algorithm.
+    pub algo: String,
+    /// Finished seeds.
+    pub seeds: usize,
+    /// The IQM of the per-seed means (present even when the interval is not).
+    pub iqm: Option<f64>,
+    /// The stratified-bootstrap interval, or why there is none.
+    pub interval: Result<Interval, StatsError>,
+}
+
+/// One algorithm's IQM over the paper's tasks, normalised by the paper's PPO-KL and PPO-Clip means.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AggregateIqm {
+    /// The algorithm.
+    pub algo: String,
+    /// Seeds per task that has any, in the order of [`Aggregate::tasks`].
+    pub seeds_per_task: Vec<usize>,
+    /// The interval, or why there is none (a task without seeds is "not enough strata").
+    pub interval: Result<Interval, StatsError>,
+}
+
+/// The aggregate over the paper's tasks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Aggregate {
+    /// The tasks the paper prints a PPO-KL value for.
+    pub tasks: Vec<String>,
+    /// One entry per algorithm with a run on any of them.
+    pub algos: Vec<AggregateIqm>,
+}
+
+/// One Welch test of a CIM variant against a baseline on one task.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Comparison {
+    /// The task.
+    pub task: String,
+    /// The CIM variant.
+    pub variant: String,
+    /// PPO-KL or PPO-Clip.
+    pub baseline: String,
+    /// Finished seeds of the variant.
+    pub n_variant: usize,
+    /// Finished seeds of the baseline.
+    pub n_baseline: usize,
+    /// The test, or why there is none.
+    pub test: TestResult,
+}
+
+/// Everything `stats.md` and `stats.csv` show.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Significance {
+    /// Per-cell IQMs, every task × algorithm with a finished run.
+    pub cells: Vec<CellIqm>,
+    /// The aggregate over the paper's tasks, when any are present.
+    pub aggregate: Option<Aggregate>,
+    /// Every task × CIM variant × {PPO-KL, PPO-Clip}.
+    pub comparisons: Vec<Comparison>,
+}
+
+/// The statistics of one profile's cells.
+pub fn compute(cells: &Cells, bootstrap: &Bootstrap) -> Significance {
+    let mut per_cell = Vec::new();
+    for task in &cells.tasks {
+        for algo in &cells.algos {
+            let cell = cells.get(task, algo);
+            if cell.n() == 0 {
+                continue;
+            }
+            per_cell.push(CellIqm {
+                task: task.clone(),
+                algo: algo.clone(),
+                seeds: cell.n(),
+                iqm: stats::iqm(&cell.seed_means),
+                interval: cell_interval(bootstrap, cells, task, algo),
+            });
+        }
+    }
+
+    // Aggregate over the paper's tasks on a scale the paper itself fixes.
+    let paper_tasks: Vec<String> = cells
+        .tasks
+        .iter()
+        .filter(|t| paper::table3(t, "ppo-kl").is_some())
+        .cloned()
+        .collect();
+    let aggregate = (!paper_tasks.is_empty()).then(|| {
+        let mut algos = Vec::new();
+        for algo in &cells.algos {
+            let strata: Vec<Vec<f64>> = paper_tasks
+                .iter()
+                .filter_map(|t| normalised(cells, t, algo))
+                .collect();
+            if strata.iter().all(Vec::is_empty) {
+                continue;
+            }
+            let interval = if strata.len() == paper_tasks.len() {
+                let refs: Vec<&[f64]> = strata.iter().map(Vec::as_slice).collect();
+                bootstrap.iqm_interval(&refs)
+            } else {
+                Err(StatsError::NotEnoughSamples {
+                    group: "strata",
+                    n: strata.len(),
+                    needed: paper_tasks.len(),
+                })
+            };
+            algos.push(AggregateIqm {
+                algo: algo.clone(),
+                seeds_per_task: strata.iter().map(Vec::len).collect(),
+                interval,
+            });
+        }
+        Aggregate {
+            tasks: paper_tasks,
+            algos,
+        }
+    });
+
+    let mut comparisons = Vec::new();
+    for task in &cells.tasks {
+        for variant in CIM_ALGOS {
+            for baseline in ["ppo-kl", "ppo-clip"] {
+                comparisons.push(Comparison {
+                    task: task.clone(),
+                    variant: variant.to_string(),
+                    baseline: baseline.to_string(),
+                    n_variant: cells.get(task, variant).n(),
+                    n_baseline: cells.get(task, baseline).n(),
+                    test: compare_means(cells, task, variant, baseline),
+                });
+            }
+        }
+    }
+    Significance {
+        cells: per_cell,
+        aggregate,
+        comparisons,
+    }
+}
+
+/// The per-cell IQM table of `stats.md`.
+fn cell_table(cells: &[CellIqm]) -> Table<5> {
+    let mut table = Table::new(["Task", "Algorithm", "Seeds", "IQM", "95 % CI"]);
+    for c in cells {
+        let (estimate, ci) = fmt_interval(&c.interval);
+        let estimate = match (&c.interval, c.iqm) {
+            (Err(_), Some(point)) => format!("{point:.3}"),
+            _ => estimate,
+        };
+        table.push([
+            paper::task_label(&c.task).to_string(),
+            paper::algo_label(&c.algo).to_string(),
+            c.seeds.to_string(),
+            estimate,
+            ci,
+        ]);
+    }
+    table
+}
+
+/// The aggregate table of `stats.md`.
+fn aggregate_table(aggregate: &Aggregate) -> Table<4> {
+    let mut table = Table::new(["Algorithm", "Seeds per task", "normalised IQM", "95 % CI"]);
+    for a in &aggregate.algos {
+        let (estimate, ci) = fmt_interval(&a.interval);
+        let counts: Vec<String> = a.seeds_per_task.iter().map(usize::to_string).collect();
+        table.push([
+            paper::algo_label(&a.algo).to_string(),
+            counts.join(" / "),
+            estimate,
+            ci,
+        ]);
+    }
+    table
+}
+
+/// The Welch table of `stats.md`.
+fn welch_table(comparisons: &[Comparison]) -> Table<9> {
+    let mut table = Table::new([
+        "Task".to_string(),
+        "Proposed".into(),
+        "vs".into(),
+        "n".into(),
+        "Δ mean".into(),
+        "t".into(),
+        "df".into(),
+        "p".into(),
+        format!("p < {ALPHA}"),
+    ]);
+    for c in comparisons {
+        let [difference, t, df, p, significant] = match &c.test {
+            Ok(w) => [
+                format!("{:+.3}", w.mean_difference),
+                format!("{:.3}", w.t),
+                format!("{:.2}", w.df),
+                format!("{:.4}", w.p),
+                (if w.p < ALPHA { "yes" } else { "no" }).to_string(),
+            ],
+            Err(e) => ["—".into(), "—".into(), "—".into(), "—".into(), why_not(e)],
+        };
+        table.push([
+            paper::task_label(&c.task).to_string(),
+            paper::algo_label(&c.variant).to_string(),
+            paper::algo_label(&c.baseline).to_string(),
+            format!("{} / {}", c.n_variant, c.n_baseline),
+            difference,
+            t,
+            df,
+            p,
+            significant,
+        ]);
+    }
+    table
+}
+
+/// One line of `stats.csv` by field name; what a kind of line does not use stays empty.
+#[derive(Default)]
+struct CsvLine {
+    kind: &'static str,
+    task: String,
+    algo: String,
+    versus: String,
+    n: String,
+    n_versus: String,
+    estimate: String,
+    ci_lower: String,
+    ci_upper: String,
+    mean_difference: String,
+    t: String,
+    df: String,
+    p: String,
+    note: String,
+}
+
+impl CsvLine {
+    /// The interval's bounds, or the reason for none in `note`.
+    fn with_interval(mut self, interval: &Result<Interval, StatsError>) -> Self {
+        match interval {
+            Ok(i) => (self.ci_lower, self.ci_upper) = (i.lower.to_string(), i.upper.to_string()),
+            Err(e) => self.note = why_not(e),
+        }
+        self
+    }
+
+    fn into_row(self, profile: &str) -> [String; 15] {
+        [
+            profile.to_string(),
+            self.kind.to_string(),
+            self.task,
+            self.algo,
+            self.versus,
+            self.n,
+            self.n_versus,
+            self.estimate,
+            self.ci_lower,
+            self.ci_upper,
+            self.mean_difference,
+            self.t,
+            self.df,
+            self.p,
+            self.note,
+        ]
+    }
+}
+
+/// `stats.csv`'s table: the per-cell IQMs, the aggregate, then the Welch tests; full precision except p.
+fn csv_table(profile: &str, s: &Significance) -> Table<15> {
+    let mut table = Table::new([
+        "profile",
+        "kind",
+        "task",
+        "algo",
+        "versus",
+        "n",
+        "n_versus",
+        "estimate",
+        "ci_lower",
+        "ci_upper",
+        "mean_difference",
+        "t",
+        "df",
+        "p",
+        "note",
+    ]);
+    for c in &s.cells {
+        let line = CsvLine {
+            kind: "iqm",
+            task: c.task.clone(),
+            algo: c.algo.clone(),
+            n: c.seeds.to_string(),
+            estimate: c.iqm.map_or(String::new(), |v| v.to_string()),
+            ..CsvLine::default()
+        };
+        table.push(line.with_interval(&c.interval).into_row(profile));
+    }
+    for a in s.aggregate.iter().flat_map(|a| &a.algos) {
+        let line = CsvLine {
+            kind: "iqm_normalised",
+            task: "all".into(),
+            algo: a.algo.clone(),
+            n: a.seeds_per_task.iter().sum::<usize>().to_string(),
+            estimate: a
+                .interval
+                .as_ref()
+                .map_or(String::new(), |i| i.estimate.to_string()),
+            ..CsvLine::default()
+        };
+        table.push(line.with_interval(&a.interval).into_row(profile));
+    }
+    for c in &s.comparisons {
+        let mut line = CsvLine {
+            kind: "welch",
+            task: c.task.clone(),
+            algo: c.variant.clone(),
+            versus: c.baseline.clone(),
+            n: c.n_variant.to_string(),
+            n_versus: c.n_baseline.to_string(),
+            ..CsvLine::default()
+        };
+        match &c.test {
+            Ok(w) => {
+                line.mean_difference = w.mean_difference.to_string();
+                line.t = w.t.to_string();
+                line.df = w.df.to_string();
+                line.p = p_value_csv(w.p);
+            }
+            Err(e) => line.note = why_not(e),
+        }
+        table.push(line.into_row(profile));
+    }
+    table
+}
+
+/// `stats.md`.
+pub fn markdown(profile: &str, s: &Significance, bootstrap: &Bootstrap) -> String {
     let mut md = String::new();
-    let mut csv = String::from(
-        "profile,kind,task,algo,versus,n,n_versus,estimate,ci_lower,ci_upper,mean_difference,t,df,p,note\n",
-    );
     let _ = writeln!(md, "# Statistics over seeds (profile `{profile}`)\n");
     let _ = writeln!(
         md,
@@ -114,48 +448,10 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
         bootstrap.seed()
     );
     let _ = writeln!(md, "## IQM of the per-seed mean return\n");
-    let _ = writeln!(md, "| Task | Algorithm | Seeds | IQM | 95 % CI |");
-    let _ = writeln!(md, "|---|---|---|---|---|");
-    for task in &cells.tasks {
-        for algo in &cells.algos {
-            let cell = cells.get(task, algo);
-            if cell.n() == 0 {
-                continue;
-            }
-            let result = cell_interval(bootstrap, cells, task, algo);
-            let (estimate, ci) = fmt_interval(&result);
-            let estimate = match (&result, stats::iqm(&cell.seed_means)) {
-                (Err(_), Some(point)) => format!("{point:.3}"),
-                _ => estimate,
-            };
-            let _ = writeln!(
-                md,
-                "| {} | {} | {} | {estimate} | {ci} |",
-                paper::task_label(task),
-                paper::algo_label(algo),
-                cell.n()
-            );
-            let (lo, hi, note) = match &result {
-                Ok(i) => (i.lower.to_string(), i.upper.to_string(), String::new()),
-                Err(e) => (String::new(), String::new(), why_not(e)),
-            };
-            let _ = writeln!(
-                csv,
-                "{profile},iqm,{task},{algo},,{},,{},{lo},{hi},,,,,{note}",
-                cell.n(),
-                stats::iqm(&cell.seed_means).map_or(String::new(), |v| v.to_string())
-            );
-        }
-    }
+    md.push_str(&cell_table(&s.cells).markdown());
     md.push('\n');
 
-    // Aggregate over the paper's tasks on a scale the paper itself fixes.
-    let paper_tasks: Vec<&String> = cells
-        .tasks
-        .iter()
-        .filter(|t| paper::table3(t, "ppo-kl").is_some())
-        .collect();
-    if !paper_tasks.is_empty() {
+    if let Some(aggregate) = &s.aggregate {
         let _ = writeln!(md, "## Aggregate IQM over the paper's tasks\n");
         let _ = writeln!(
             md,
@@ -163,58 +459,14 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
              paper PPO-KL) — 0 is the paper's PPO-KL, 1 the paper's PPO-Clip — so tasks with rewards of \
              different scales can be pooled. Tasks: {}. An algorithm is aggregated only when every one of \
              these tasks has ≥ 2 seeds.\n",
-            paper_tasks
+            aggregate
+                .tasks
                 .iter()
                 .map(|t| paper::task_label(t))
                 .collect::<Vec<_>>()
                 .join(", ")
         );
-        let _ = writeln!(
-            md,
-            "| Algorithm | Seeds per task | normalised IQM | 95 % CI |"
-        );
-        let _ = writeln!(md, "|---|---|---|---|");
-        for algo in &cells.algos {
-            let strata: Vec<Vec<f64>> = paper_tasks
-                .iter()
-                .filter_map(|t| normalised(cells, t, algo))
-                .collect();
-            if strata.iter().all(Vec::is_empty) {
-                continue;
-            }
-            let counts: Vec<String> = strata.iter().map(|s| s.len().to_string()).collect();
-            let result = if strata.len() == paper_tasks.len() {
-                let refs: Vec<&[f64]> = strata.iter().map(Vec::as_slice).collect();
-                bootstrap.iqm_interval(&refs)
-            } else {
-                Err(StatsError::NotEnoughSamples {
-                    group: "strata",
-                    n: strata.len(),
-                    needed: paper_tasks.len(),
-                })
-            };
-            let (estimate, ci) = fmt_interval(&result);
-            let _ = writeln!(
-                md,
-                "| {} | {} | {estimate} | {ci} |",
-                paper::algo_label(algo),
-                counts.join(" / ")
-            );
-            let (est, lo, hi, note) = match &result {
-                Ok(i) => (
-                    i.estimate.to_string(),
-                    i.lower.to_string(),
-                    i.upper.to_string(),
-                    String::new(),
-                ),
-                Err(e) => (String::new(), String::new(), String::new(), why_not(e)),
-            };
-            let _ = writeln!(
-                csv,
-                "{profile},iqm_normalised,all,{algo},,{},,{est},{lo},{hi},,,,,{note}",
-                strata.iter().map(Vec::len).sum::<usize>()
-            );
-        }
+        md.push_str(&aggregate_table(aggregate).markdown());
         md.push('\n');
     }
 
@@ -226,53 +478,20 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
          No correction for multiple comparisons is applied (there are up to 36 tests); read the p-values \
          accordingly.\n"
     );
-    let _ = writeln!(
-        md,
-        "| Task | Proposed | vs | n | Δ mean | t | df | p | p < {ALPHA} |"
-    );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|---|---|");
-    for task in &cells.tasks {
-        for variant in CIM_ALGOS {
-            for baseline in ["ppo-kl", "ppo-clip"] {
-                let (na, nb) = (cells.get(task, variant).n(), cells.get(task, baseline).n());
-                let result = compare_means(cells, task, variant, baseline);
-                let row = match &result {
-                    Ok(w) => format!(
-                        "{:+.3} | {:.3} | {:.2} | {:.4} | {}",
-                        w.mean_difference,
-                        w.t,
-                        w.df,
-                        w.p,
-                        if w.p < ALPHA { "yes" } else { "no" }
-                    ),
-                    Err(e) => format!("— | — | — | — | {}", why_not(e)),
-                };
-                let _ = writeln!(
-                    md,
-                    "| {} | {} | {} | {na} / {nb} | {row} |",
-                    paper::task_label(task),
-                    paper::algo_label(variant),
-                    paper::algo_label(baseline)
-                );
-                let fields = match &result {
-                    Ok(w) => format!(
-                        "{},{},{},{},",
-                        w.mean_difference,
-                        w.t,
-                        w.df,
-                        p_value_csv(w.p)
-                    ),
-                    Err(e) => format!(",,,,{}", why_not(e)),
-                };
-                let _ = writeln!(
-                    csv,
-                    "{profile},welch,{task},{variant},{baseline},{na},{nb},,,,{fields}"
-                );
-            }
-        }
-    }
+    md.push_str(&welch_table(&s.comparisons).markdown());
     md.push('\n');
-    (md, csv)
+    md
+}
+
+/// `stats.csv`.
+pub fn csv(profile: &str, s: &Significance) -> String {
+    csv_table(profile, s).csv()
+}
+
+/// `stats.md` and `stats.csv`.
+pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, String) {
+    let s = compute(cells, bootstrap);
+    (markdown(profile, &s, bootstrap), csv(profile, &s))
 }
 
 #[cfg(test)]

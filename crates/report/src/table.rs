@@ -11,6 +11,7 @@ use std::fmt::Write as _;
 
 use crate::load::Run;
 use crate::paper::{self, Published};
+use crate::tabular::Table;
 
 /// The finished and unfinished runs of one (task, algorithm) cell.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -137,9 +138,57 @@ fn signed3(x: f64) -> String {
     format!("{x:+.3}")
 }
 
+/// One task's Markdown table: a line per algorithm, with the seed count (⚠ when fewer than `expected`, the fullest
+/// cell's), ours and the paper's mean ± std, and the differences.
+fn task_table(rows: &[&Row], expected: usize) -> Table<6> {
+    let mut table = Table::new([
+        "Algorithm",
+        "Seeds",
+        "Ours: mean ± std",
+        "Paper: mean ± std",
+        "Δ mean",
+        "Δ std",
+    ]);
+    for Row {
+        algo, cell, paper, ..
+    } in rows
+    {
+        let mut seeds = format!("{}", cell.n());
+        if !cell.unfinished_seeds.is_empty() {
+            let _ = write!(seeds, " (+{} unfinished)", cell.unfinished_seeds.len());
+        }
+        // Baselines are evaluated once, with the grid's first seed: they have no training to vary.
+        let is_baseline = matches!(algo.as_str(), "random" | "zero");
+        if cell.n() < expected && cell.n() > 0 && !is_baseline {
+            let _ = write!(seeds, " ⚠ {} of {expected}", cell.n());
+        }
+        let ours = match (cell.mean(), cell.mean_std()) {
+            (Some(m), Some(s)) => format!("{} ± {}", fmt3(m), fmt3(s)),
+            _ => "—".to_string(),
+        };
+        let paper_text = paper.map_or("—".to_string(), |p| {
+            format!("{} ± {}", fmt3(p.mean), fmt3(p.std))
+        });
+        let (d_mean, d_std) = match (cell.mean(), cell.mean_std(), paper) {
+            (Some(m), Some(s), Some(p)) => (signed3(m - p.mean), signed3(s - p.std)),
+            _ => ("—".to_string(), "—".to_string()),
+        };
+        table.push([
+            paper::algo_label(algo).to_string(),
+            seeds,
+            ours,
+            paper_text,
+            d_mean,
+            d_std,
+        ]);
+    }
+    table
+}
+
 /// `table3.md`.
 pub fn markdown(profile: &str, cells: &Cells) -> String {
     let expected = cells.max_seeds();
+    let rows = rows(cells);
     let mut md = String::new();
     let _ = writeln!(md, "# Table 3 — test return (profile `{profile}`)\n");
     let _ = writeln!(
@@ -155,68 +204,50 @@ pub fn markdown(profile: &str, cells: &Cells) -> String {
          Unfinished runs (no `eval.json`) are counted but never used here.\n"
     );
     for task in &cells.tasks {
+        let of_task: Vec<&Row> = rows.iter().filter(|r| &r.task == task).collect();
         let _ = writeln!(md, "## {}\n", paper::task_label(task));
-        let _ = writeln!(
-            md,
-            "| Algorithm | Seeds | Ours: mean ± std | Paper: mean ± std | Δ mean | Δ std |"
-        );
-        let _ = writeln!(md, "|---|---|---|---|---|---|");
-        for algo in &cells.algos {
-            let cell = cells.get(task, algo);
-            let paper = paper::table3(task, algo);
-            let mut seeds = format!("{}", cell.n());
-            if !cell.unfinished_seeds.is_empty() {
-                let _ = write!(seeds, " (+{} unfinished)", cell.unfinished_seeds.len());
-            }
-            // Baselines are evaluated once, with the grid's first seed: they have no training to vary.
-            let is_baseline = matches!(algo.as_str(), "random" | "zero");
-            if cell.n() < expected && cell.n() > 0 && !is_baseline {
-                let _ = write!(seeds, " ⚠ {} of {expected}", cell.n());
-            }
-            let ours = match (cell.mean(), cell.mean_std()) {
-                (Some(m), Some(s)) => format!("{} ± {}", fmt3(m), fmt3(s)),
-                _ => "—".to_string(),
-            };
-            let paper_text = paper.map_or("—".to_string(), |p| {
-                format!("{} ± {}", fmt3(p.mean), fmt3(p.std))
-            });
-            let (d_mean, d_std) = match (cell.mean(), cell.mean_std(), paper) {
-                (Some(m), Some(s), Some(p)) => (signed3(m - p.mean), signed3(s - p.std)),
-                _ => ("—".to_string(), "—".to_string()),
-            };
-            let _ = writeln!(
-                md,
-                "| {} | {seeds} | {ours} | {paper_text} | {d_mean} | {d_std} |",
-                paper::algo_label(algo)
-            );
-        }
+        md.push_str(&task_table(&of_task, expected).markdown());
         md.push('\n');
     }
     md
 }
 
-/// `table3.csv`: one row per (task, algo); empty fields where there is nothing to show.
-pub fn csv(profile: &str, cells: &Cells) -> String {
-    let mut out = String::from(
-        "profile,task,algo,seeds_finished,seeds_unfinished,mean,std,paper_mean,paper_std,diff_mean,diff_std\n",
-    );
+/// `table3.csv`'s table: one row per (task, algo); empty fields where there is nothing to show.
+pub fn csv_table(profile: &str, rows: &[Row]) -> Table<11> {
+    let mut table = Table::new([
+        "profile",
+        "task",
+        "algo",
+        "seeds_finished",
+        "seeds_unfinished",
+        "mean",
+        "std",
+        "paper_mean",
+        "paper_std",
+        "diff_mean",
+        "diff_std",
+    ]);
     let opt = |x: Option<f64>| x.map_or(String::new(), |v| format!("{v}"));
-    for row in rows(cells) {
+    for row in rows {
         let (mean, std) = (row.cell.mean(), row.cell.mean_std());
-        let _ = writeln!(
-            out,
-            "{profile},{},{},{},{},{},{},{},{},{},{}",
-            row.task,
-            row.algo,
-            row.cell.n(),
-            row.cell.unfinished_seeds.len(),
+        table.push([
+            profile.to_string(),
+            row.task.clone(),
+            row.algo.clone(),
+            row.cell.n().to_string(),
+            row.cell.unfinished_seeds.len().to_string(),
             opt(mean),
             opt(std),
             opt(row.paper.map(|p| p.mean)),
             opt(row.paper.map(|p| p.std)),
             opt(mean.zip(row.paper).map(|(m, p)| m - p.mean)),
             opt(std.zip(row.paper).map(|(s, p)| s - p.std)),
-        );
+        ]);
     }
-    out
+    table
+}
+
+/// `table3.csv`.
+pub fn csv(profile: &str, cells: &Cells) -> String {
+    csv_table(profile, &rows(cells)).csv()
 }
