@@ -23,7 +23,6 @@
 //! **Performance profile**: for each threshold τ, the fraction of an algorithm's runs whose normalised score exceeds τ,
 //! averaged over tasks (each task weighs the same whatever its number of seeds).
 
-use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -31,6 +30,7 @@ use crate::error::ReportError;
 use crate::figures::{self, BandPlot, BandSeries};
 use crate::paper;
 use crate::table::Cells;
+use crate::tabular::Table;
 use stats::{self, Bootstrap, Interval, performance_profile, probability_of_improvement_interval};
 
 /// The baselines, as `reproduce` names their folders.
@@ -126,120 +126,118 @@ fn fmt_interval(i: &Interval) -> String {
     format!("{:.3} [{:.3}, {:.3}]", i.estimate, i.lower, i.upper)
 }
 
-/// Normalisers, aggregate, probabilities of improvement and the profile figure of one profile's cells.
-pub fn write(
-    profile: &str,
-    out: &Path,
-    cells: &Cells,
-    bootstrap: &Bootstrap,
-    formats: figures::Formats,
-) -> Result<Answer, ReportError> {
-    let mut md = format!(
-        "# The answer page's statistics — profile `{profile}`\n\n\
-         Scores are the Table-3 evaluation means of the finished runs (one per seed). Normalised: 0 = the worse, \
-         1 = the better of the task's random-action and zero-action baselines (see `xtask/src/report/answer.rs` \
-         for why and for the degenerate case). Intervals: {}% stratified percentile bootstrap, {} resamples, \
-         seed {}.\n\n",
-        (bootstrap.confidence() * 100.0).round(),
-        bootstrap.resamples(),
-        bootstrap.seed()
-    );
-    let mut csv = String::from("statistic,algo,reference,tasks,estimate,lower,upper\n");
-    let _ = writeln!(
-        md,
-        "## Normalisers\n\n| Task | random | zero | normaliser |\n|---|---|---|---|"
-    );
-    let mut normalisers = BTreeMap::new();
-    for task in &cells.tasks {
-        let (random, zero) = (cells.get(task, "random"), cells.get(task, "zero"));
-        let (r, z) = (random.mean(), zero.mean());
-        let n = Normaliser::from_baselines(BaselineScore::of(&random), BaselineScore::of(&zero));
-        let show = |v: Option<f64>| v.map_or("—".into(), |v| format!("{v:.2}"));
-        let text = match &n {
-            Normaliser::Range { lower, upper } => format!("[{lower:.2}, {upper:.2}]"),
-            Normaliser::Degenerate(why) => format!("left out: {why}"),
-        };
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {text} |",
-            paper::task_label(task),
-            show(r),
-            show(z)
-        );
-        normalisers.insert(task.clone(), n);
+/// One task's baselines and the normaliser made from them.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskNormaliser {
+    /// The task.
+    pub task: String,
+    /// The random-action baseline's mean score, if it has a finished run.
+    pub random: Option<f64>,
+    /// The zero-action baseline's mean score, if it has a finished run.
+    pub zero: Option<f64>,
+    /// The normaliser, or why the task is left out.
+    pub normaliser: Normaliser,
+}
+
+/// One trained algorithm's normalised scores on the tasks that have a normaliser and a run of it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct NormalisedScores {
+    /// The algorithm.
+    pub algo: String,
+    /// Per task (a stratum), the normalised per-seed scores; no empty stratum.
+    pub per_task: Vec<Vec<f64>>,
+    /// The mean of all runs pooled.
+    pub mean: f64,
+    /// The IQM's stratified-bootstrap interval, or why there is none.
+    pub iqm: Result<Interval, stats::StatsError>,
+    /// The IQM of all runs pooled (shown when there is no interval).
+    pub pooled_iqm: f64,
+}
+
+impl NormalisedScores {
+    /// Runs over all tasks.
+    pub fn runs(&self) -> usize {
+        self.per_task.iter().map(Vec::len).sum()
     }
-    let trained: Vec<&String> = cells
-        .algos
+}
+
+/// P(X > Y) of a CIM variant X over a reference Y.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Improvement {
+    /// The CIM variant.
+    pub x: String,
+    /// The reference.
+    pub y: String,
+    /// Tasks where both have finished runs.
+    pub tasks: usize,
+    /// The estimate and interval; none without such a task.
+    pub interval: Option<Interval>,
+}
+
+/// Everything the answer page shows but the figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AnswerStats {
+    /// One per task, in the cells' order.
+    pub normalisers: Vec<TaskNormaliser>,
+    /// One per trained algorithm with a normalised run.
+    pub scores: Vec<NormalisedScores>,
+    /// Every CIM variant against every reference.
+    pub improvements: Vec<Improvement>,
+}
+
+/// The answer page's statistics of one profile's cells.
+pub fn compute(cells: &Cells, bootstrap: &Bootstrap) -> AnswerStats {
+    let normalisers: Vec<TaskNormaliser> = cells
+        .tasks
         .iter()
-        .filter(|a| !BASELINES.contains(&a.as_str()))
+        .map(|task| {
+            let (random, zero) = (cells.get(task, "random"), cells.get(task, "zero"));
+            TaskNormaliser {
+                task: task.clone(),
+                random: random.mean(),
+                zero: zero.mean(),
+                normaliser: Normaliser::from_baselines(
+                    BaselineScore::of(&random),
+                    BaselineScore::of(&zero),
+                ),
+            }
+        })
         .collect();
     let normalised = |algo: &str| -> Vec<Vec<f64>> {
-        cells
-            .tasks
+        normalisers
             .iter()
-            .filter_map(|t| {
-                let n = &normalisers[t];
+            .filter_map(|n| {
                 let v: Vec<f64> = cells
-                    .get(t, algo)
+                    .get(&n.task, algo)
                     .seed_means
                     .iter()
-                    .filter_map(|x| n.apply(*x))
+                    .filter_map(|x| n.normaliser.apply(*x))
                     .collect();
                 (!v.is_empty()).then_some(v)
             })
             .collect()
     };
-
-    let _ = writeln!(
-        md,
-        "\n## Aggregate over tasks (normalised scores, runs pooled, tasks as strata)\n\n\
-         | Algorithm | tasks | runs | mean | IQM [95 % CI] |\n|---|---|---|---|---|"
-    );
-    let mut profiles = Vec::new();
-    for algo in &trained {
-        let per_task = normalised(algo);
-        if per_task.is_empty() {
-            continue;
-        }
-        let pooled: Vec<f64> = per_task.iter().flatten().copied().collect();
-        let strata: Vec<&[f64]> = per_task.iter().map(Vec::as_slice).collect();
-        let iqm = match bootstrap.iqm_interval(&strata) {
-            Ok(i) => {
-                let _ = writeln!(
-                    csv,
-                    "iqm_normalised,{algo},,{},{},{},{}",
-                    strata.len(),
-                    i.estimate,
-                    i.lower,
-                    i.upper
-                );
-                fmt_interval(&i)
+    let scores = cells
+        .algos
+        .iter()
+        .filter(|a| !BASELINES.contains(&a.as_str()))
+        .filter_map(|algo| {
+            let per_task = normalised(algo);
+            if per_task.is_empty() {
+                return None;
             }
-            Err(e) => format!(
-                "{:.3} (no interval: {})",
-                stats::iqm(&pooled).unwrap_or_default(),
-                super::significance::why_not(&e)
-            ),
-        };
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {:.3} | {iqm} |",
-            paper::algo_label(algo),
-            strata.len(),
-            pooled.len(),
-            stats::mean(&pooled).unwrap_or_default()
-        );
-        profiles.push((algo.to_string(), per_task));
-    }
-
-    if profiles.is_empty() {
-        let _ = writeln!(md, "\nNo algorithm has a run on a task with a normaliser.");
-    }
-    let _ = writeln!(
-        md,
-        "\n## Probability of improvement P(X > Y) (raw scores, per task, averaged over tasks)\n\n\
-         | X | Y | tasks | P(X > Y) [95 % CI] |\n|---|---|---|---|"
-    );
+            let pooled: Vec<f64> = per_task.iter().flatten().copied().collect();
+            let strata: Vec<&[f64]> = per_task.iter().map(Vec::as_slice).collect();
+            Some(NormalisedScores {
+                algo: algo.clone(),
+                mean: stats::mean(&pooled).unwrap_or_default(),
+                iqm: bootstrap.iqm_interval(&strata),
+                pooled_iqm: stats::iqm(&pooled).unwrap_or_default(),
+                per_task,
+            })
+        })
+        .collect();
+    let mut improvements = Vec::new();
     for x in CIM_ALGOS {
         for y in REFERENCES {
             let pairs: Vec<(Vec<f64>, Vec<f64>)> = cells
@@ -252,79 +250,233 @@ pub fn write(
                 .iter()
                 .map(|(a, b)| (a.as_slice(), b.as_slice()))
                 .collect();
-            let cell = match probability_of_improvement_interval(&refs, bootstrap) {
-                Some(i) => {
-                    let _ = writeln!(
-                        csv,
-                        "probability_of_improvement,{x},{y},{},{},{},{}",
-                        refs.len(),
-                        i.estimate,
-                        i.lower,
-                        i.upper
-                    );
-                    fmt_interval(&i)
-                }
-                None => "no task with finished runs of both".into(),
-            };
+            improvements.push(Improvement {
+                x: x.to_string(),
+                y: y.to_string(),
+                tasks: refs.len(),
+                interval: probability_of_improvement_interval(&refs, bootstrap),
+            });
+        }
+    }
+    AnswerStats {
+        normalisers,
+        scores,
+        improvements,
+    }
+}
+
+fn normaliser_table(normalisers: &[TaskNormaliser]) -> Table<4> {
+    let mut table = Table::new(["Task", "random", "zero", "normaliser"]);
+    let show = |v: Option<f64>| v.map_or("—".into(), |v| format!("{v:.2}"));
+    for n in normalisers {
+        let text = match &n.normaliser {
+            Normaliser::Range { lower, upper } => format!("[{lower:.2}, {upper:.2}]"),
+            Normaliser::Degenerate(why) => format!("left out: {why}"),
+        };
+        table.push([
+            paper::task_label(&n.task).to_string(),
+            show(n.random),
+            show(n.zero),
+            text,
+        ]);
+    }
+    table
+}
+
+fn aggregate_table(scores: &[NormalisedScores]) -> Table<5> {
+    let mut table = Table::new(["Algorithm", "tasks", "runs", "mean", "IQM [95 % CI]"]);
+    for s in scores {
+        let iqm = match &s.iqm {
+            Ok(i) => fmt_interval(i),
+            Err(e) => format!(
+                "{:.3} (no interval: {})",
+                s.pooled_iqm,
+                super::significance::why_not(e)
+            ),
+        };
+        table.push([
+            paper::algo_label(&s.algo).to_string(),
+            s.per_task.len().to_string(),
+            s.runs().to_string(),
+            format!("{:.3}", s.mean),
+            iqm,
+        ]);
+    }
+    table
+}
+
+fn improvement_table(improvements: &[Improvement]) -> Table<4> {
+    let mut table = Table::new(["X", "Y", "tasks", "P(X > Y) [95 % CI]"]);
+    for i in improvements {
+        table.push([
+            paper::algo_label(&i.x).to_string(),
+            paper::algo_label(&i.y).to_string(),
+            i.tasks.to_string(),
+            i.interval
+                .as_ref()
+                .map_or("no task with finished runs of both".into(), fmt_interval),
+        ]);
+    }
+    table
+}
+
+/// `answer.csv`'s table: the normalised IQMs with an interval, then the probabilities of improvement with one.
+fn csv_table(a: &AnswerStats) -> Table<7> {
+    let mut table = Table::new([
+        "statistic",
+        "algo",
+        "reference",
+        "tasks",
+        "estimate",
+        "lower",
+        "upper",
+    ]);
+    for s in &a.scores {
+        if let Ok(i) = &s.iqm {
+            table.push([
+                "iqm_normalised".into(),
+                s.algo.clone(),
+                String::new(),
+                s.per_task.len().to_string(),
+                i.estimate.to_string(),
+                i.lower.to_string(),
+                i.upper.to_string(),
+            ]);
+        }
+    }
+    for p in &a.improvements {
+        if let Some(i) = &p.interval {
+            table.push([
+                "probability_of_improvement".into(),
+                p.x.clone(),
+                p.y.clone(),
+                p.tasks.to_string(),
+                i.estimate.to_string(),
+                i.lower.to_string(),
+                i.upper.to_string(),
+            ]);
+        }
+    }
+    table
+}
+
+/// The performance-profile figure of the normalised scores, over 201 thresholds from the lower of 0 and the lowest
+/// score to the higher of 1 and the highest.
+fn profile_plot(profile: &str, scores: &[NormalisedScores]) -> BandPlot {
+    let all: Vec<f64> = scores
+        .iter()
+        .flat_map(|s| s.per_task.iter().flatten().copied())
+        .collect();
+    let lo = all.iter().copied().fold(0.0f64, f64::min);
+    let hi = all.iter().copied().fold(1.0f64, f64::max);
+    let taus: Vec<f64> = (0..=200)
+        .map(|i| lo + (hi - lo) * i as f64 / 200.0)
+        .collect();
+    let series = scores
+        .iter()
+        .map(|s| {
+            let strata: Vec<&[f64]> = s.per_task.iter().map(Vec::as_slice).collect();
+            let fractions = performance_profile(&strata, &taus);
+            BandSeries {
+                name: paper::algo_label(&s.algo).to_string(),
+                colour: figures::algo_colour(&s.algo),
+                points: taus
+                    .iter()
+                    .zip(fractions)
+                    .map(|(t, f)| (*t, f, 0.0))
+                    .collect(),
+            }
+        })
+        .collect();
+    BandPlot {
+        title: format!(
+            "Performance profiles — {profile}: fraction of runs with normalised score > τ"
+        ),
+        x_label: "τ (normalised score: 0 = worse baseline, 1 = better baseline)".into(),
+        y_label: "fraction of runs > τ".into(),
+        series,
+    }
+}
+
+/// `answer.md`, linking the profile figure when there is one (`out` is the page's folder).
+pub fn markdown(
+    profile: &str,
+    a: &AnswerStats,
+    bootstrap: &Bootstrap,
+    out: &Path,
+    figure: Option<&figures::Saved>,
+) -> String {
+    let mut md = format!(
+        "# The answer page's statistics — profile `{profile}`\n\n\
+         Scores are the Table-3 evaluation means of the finished runs (one per seed). Normalised: 0 = the worse, \
+         1 = the better of the task's random-action and zero-action baselines (see `xtask/src/report/answer.rs` \
+         for why and for the degenerate case). Intervals: {}% stratified percentile bootstrap, {} resamples, \
+         seed {}.\n\n",
+        (bootstrap.confidence() * 100.0).round(),
+        bootstrap.resamples(),
+        bootstrap.seed()
+    );
+    let _ = write!(
+        md,
+        "## Normalisers\n\n{}",
+        normaliser_table(&a.normalisers).markdown()
+    );
+    let _ = write!(
+        md,
+        "\n## Aggregate over tasks (normalised scores, runs pooled, tasks as strata)\n\n{}",
+        aggregate_table(&a.scores).markdown()
+    );
+    if a.scores.is_empty() {
+        let _ = writeln!(md, "\nNo algorithm has a run on a task with a normaliser.");
+    }
+    let _ = write!(
+        md,
+        "\n## Probability of improvement P(X > Y) (raw scores, per task, averaged over tasks)\n\n{}",
+        improvement_table(&a.improvements).markdown()
+    );
+    match figure {
+        None => {
+            let _ = writeln!(md, "\nNo task could be normalised: no performance profile.");
+        }
+        Some(files) => {
             let _ = writeln!(
                 md,
-                "| {} | {} | {} | {cell} |",
-                paper::algo_label(x),
-                paper::algo_label(y),
-                refs.len()
+                "\n## Performance profiles\n\n{}: for each τ, the fraction of each algorithm's runs whose normalised \
+                 score exceeds τ, averaged over the normalised tasks.",
+                files.links(out, "png")
             );
         }
     }
+    md
+}
 
-    let figure = if profiles.is_empty() {
-        let _ = writeln!(md, "\nNo task could be normalised: no performance profile.");
+/// `answer.csv`.
+pub fn csv(a: &AnswerStats) -> String {
+    csv_table(a).csv()
+}
+
+/// Normalisers, aggregate, probabilities of improvement and the profile figure of one profile's cells.
+pub fn write(
+    profile: &str,
+    out: &Path,
+    cells: &Cells,
+    bootstrap: &Bootstrap,
+    formats: figures::Formats,
+) -> Result<Answer, ReportError> {
+    let stats = compute(cells, bootstrap);
+    let figure = if stats.scores.is_empty() {
         None
     } else {
-        let all: Vec<f64> = profiles
-            .iter()
-            .flat_map(|(_, p)| p.iter().flatten().copied())
-            .collect();
-        let lo = all.iter().copied().fold(0.0f64, f64::min);
-        let hi = all.iter().copied().fold(1.0f64, f64::max);
-        let taus: Vec<f64> = (0..=200)
-            .map(|i| lo + (hi - lo) * i as f64 / 200.0)
-            .collect();
-        let series = profiles
-            .iter()
-            .map(|(algo, per_task)| {
-                let strata: Vec<&[f64]> = per_task.iter().map(Vec::as_slice).collect();
-                let fractions = performance_profile(&strata, &taus);
-                BandSeries {
-                    name: paper::algo_label(algo).to_string(),
-                    colour: figures::algo_colour(algo),
-                    points: taus
-                        .iter()
-                        .zip(fractions)
-                        .map(|(t, f)| (*t, f, 0.0))
-                        .collect(),
-                }
-            })
-            .collect();
-        let plot = BandPlot {
-            title: format!(
-                "Performance profiles — {profile}: fraction of runs with normalised score > τ"
-            ),
-            x_label: "τ (normalised score: 0 = worse baseline, 1 = better baseline)".into(),
-            y_label: "fraction of runs > τ".into(),
-            series,
-        };
-        let files = figures::save(&plot, &out.join("fig_performance_profiles"), formats)?;
-        let _ = writeln!(
-            md,
-            "\n## Performance profiles\n\n{}: for each τ, the fraction of each algorithm's runs whose normalised \
-             score exceeds τ, averaged over the normalised tasks.",
-            files.links(out, "png")
-        );
-        Some(files)
+        let plot = profile_plot(profile, &stats.scores);
+        Some(figures::save(
+            &plot,
+            &out.join("fig_performance_profiles"),
+            formats,
+        )?)
     };
     Ok(Answer {
-        markdown: md,
-        csv,
+        markdown: markdown(profile, &stats, bootstrap, out, figure.as_ref()),
+        csv: csv(&stats),
         figure,
     })
 }

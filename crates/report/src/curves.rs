@@ -14,13 +14,13 @@
 //!   `window` updates, then the mean over seeds; red is ΔD_KL's share, blue the surrogate's, as in the
 //!   paper's figure.
 
-use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::error::ReportError;
 use crate::figures::{self, BandPlot, BandSeries, SharePlot};
 use crate::load::{Run, Series, Summary};
 use crate::paper;
+use crate::tabular::Table;
 
 /// At most this many points per drawn line (the rest is thinned evenly).
 pub const MAX_POINTS: usize = 2000;
@@ -294,23 +294,28 @@ pub fn write_fig4(
 
 /// The Figure 4 table for report.md.
 pub fn share_table(summaries: &[ShareSummary]) -> String {
-    let mut md = String::from(
-        "| Task | true action count | PPO-KL seeds | updates | mean share of ΔD_KL | lowest seed | updates above 90 % |\n|---|---|---|---|---|---|---|\n",
-    );
+    let mut table = Table::new([
+        "Task",
+        "true action count",
+        "PPO-KL seeds",
+        "updates",
+        "mean share of ΔD_KL",
+        "lowest seed",
+        "updates above 90 %",
+    ]);
+    let percent = |x: f64| format!("{:.1} %", 100.0 * x);
     for s in summaries {
-        let _ = writeln!(
-            md,
-            "| {} | {} | {} | {} | {:.1} % | {:.1} % | {:.1} % |",
-            paper::task_label(&s.task),
+        table.push([
+            paper::task_label(&s.task).to_string(),
             paper::true_action_count(&s.task).map_or("?".into(), |n| n.to_string()),
-            s.seeds,
-            s.updates,
-            100.0 * s.mean_share,
-            100.0 * s.min_seed_share,
-            100.0 * s.above_90
-        );
+            s.seeds.to_string(),
+            s.updates.to_string(),
+            percent(s.mean_share),
+            percent(s.min_seed_share),
+            percent(s.above_90),
+        ]);
     }
-    md
+    table.markdown()
 }
 
 #[cfg(test)]

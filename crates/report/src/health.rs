@@ -13,12 +13,11 @@
 //! - **saturated**: more than [`SATURATED`] = 50 % of the action components of the Table-3 evaluation at a bound
 //!   (a bang-bang policy; the mean action of μ = max·tanh(·) only gets there with huge pre-activations).
 
-use std::fmt::Write as _;
-
 use crate::load::Run;
 use crate::paper;
 
 use crate::table::Cells;
+use crate::tabular::Table;
 
 /// See the module docs.
 pub const SIGMA_COLLAPSED: f64 = 0.05;
@@ -166,11 +165,18 @@ pub fn markdown(profile: &str, runs: &[&Run]) -> String {
          Thresholds (why: `xtask/src/report/health.rs`): σ collapsed < {SIGMA_COLLAPSED}, σ exploded > \
          {SIGMA_EXPLODED}, σ at its bound within {:.0} % of the parametrisation's bound, KL > 1 in any update, \
          saturated > {:.0} % of the action components of the Table-3 evaluation at a bound. σ is the geometric mean \
-         over action dimensions implied by the mean entropy of the last bin of updates.\n\n\
-         | Run | final σ | max KL | saturated (deterministic) | saturated (stochastic) | flags |\n|---|---|---|---|---|---|\n",
+         over action dimensions implied by the mean entropy of the last bin of updates.\n\n",
         100.0 * BOUND_SLACK,
         100.0 * SATURATED
     );
+    let mut table = Table::new([
+        "Run",
+        "final σ",
+        "max KL",
+        "saturated (deterministic)",
+        "saturated (stochastic)",
+        "flags",
+    ]);
     for run in runs.iter().filter(|r| r.binned.metrics.is_some()) {
         let f = flags(run);
         let sat = |det: bool| {
@@ -181,10 +187,8 @@ pub fn markdown(profile: &str, runs: &[&Run]) -> String {
                     .and_then(|m| m.saturated),
             )
         };
-        let _ = writeln!(
-            md,
-            "| `{}` | {} | {} | {} | {} | {} |",
-            run.key,
+        table.push([
+            format!("`{}`", run.key),
             opt(final_sigma(run), 3),
             max_kl(run).map_or("—".into(), |k| format!("{k:.3e}")),
             sat(true),
@@ -194,9 +198,10 @@ pub fn markdown(profile: &str, runs: &[&Run]) -> String {
             } else {
                 let shown: Vec<String> = f.iter().map(Flag::to_string).collect();
                 format!("**{}**", shown.join(", "))
-            }
-        );
+            },
+        ]);
     }
+    md.push_str(&table.markdown());
     md
 }
 
@@ -206,9 +211,15 @@ pub fn eval_modes(profile: &str, cells: &Cells, runs: &[&Run]) -> String {
         "# Both evaluation modes — profile `{profile}`\n\n\
          Mean over seeds of each seed's mean test return, with the mean action (deterministic) and with sampled \
          actions (stochastic); `*` marks the mode Table 3 uses (the profile's `eval.deterministic`). Runs whose \
-         eval.json predates the second mode count in its column only once `cargo xtask record` has added it.\n\n\
-         | Task | Algorithm | deterministic | stochastic | seeds with both |\n|---|---|---|---|---|\n"
+         eval.json predates the second mode count in its column only once `cargo xtask record` has added it.\n\n"
     );
+    let mut table = Table::new([
+        "Task",
+        "Algorithm",
+        "deterministic",
+        "stochastic",
+        "seeds with both",
+    ]);
     for task in &cells.tasks {
         for algo in &cells.algos {
             let evals: Vec<_> = runs
@@ -235,16 +246,16 @@ pub fn eval_modes(profile: &str, cells: &Cells, runs: &[&Run]) -> String {
                 })
             };
             let both = evals.iter().filter(|e| e.other_mode.is_some()).count();
-            let _ = writeln!(
-                md,
-                "| {} | {} | {} | {} | {both} |",
-                paper::task_label(task),
-                paper::algo_label(algo),
+            table.push([
+                paper::task_label(task).to_string(),
+                paper::algo_label(algo).to_string(),
                 column(true),
-                column(false)
-            );
+                column(false),
+                both.to_string(),
+            ]);
         }
     }
+    md.push_str(&table.markdown());
     md
 }
 

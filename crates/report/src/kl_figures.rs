@@ -15,6 +15,7 @@ use divergence::{DiagGaussian, try_kl, try_kl_asymmetry};
 
 use crate::error::ReportError;
 use crate::figures::{self, ColourScale, HeatMap};
+use crate::tabular::Table;
 
 /// One panel of Figures 2 and 3.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -310,31 +311,29 @@ pub fn maxima_markdown(grids: &[PanelGrid]) -> String {
          corners σ1 = top, σ2 = bottom of the range, so they do not depend on the resolution). \
          Computed with `divergence::{{kl, kl_asymmetry}}`.\n"
     );
-    let _ = writeln!(
-        md,
-        "| Panel | μ1 | μ2 | σ range | max KL(π1‖π2) (at σ1, σ2) | max ΔD_KL (at σ1, σ2) | min ΔD_KL |"
-    );
-    let _ = writeln!(md, "|---|---|---|---|---|---|---|");
+    let mut table = Table::new([
+        "Panel",
+        "μ1",
+        "μ2",
+        "σ range",
+        "max KL(π1‖π2) (at σ1, σ2)",
+        "max ΔD_KL (at σ1, σ2)",
+        "min ΔD_KL",
+    ]);
     for g in grids {
         let p = g.panel;
         let (k, d, m) = (g.max_kl(), g.max_delta(), g.min_delta());
-        let _ = writeln!(
-            md,
-            "| ({}) | {} | {} | [{}, {}] | {:.4} ({:.3}, {:.3}) | {:.4} ({:.3}, {:.3}) | {:.4} |",
-            p.letter,
-            p.mu1,
-            p.mu2,
-            p.sigma.0,
-            p.sigma.1,
-            k.value,
-            k.sigma1,
-            k.sigma2,
-            d.value,
-            d.sigma1,
-            d.sigma2,
-            m.value
-        );
+        table.push([
+            format!("({})", p.letter),
+            p.mu1.to_string(),
+            p.mu2.to_string(),
+            format!("[{}, {}]", p.sigma.0, p.sigma.1),
+            format!("{:.4} ({:.3}, {:.3})", k.value, k.sigma1, k.sigma2),
+            format!("{:.4} ({:.3}, {:.3})", d.value, d.sigma1, d.sigma2),
+            format!("{:.4}", m.value),
+        ]);
     }
+    md.push_str(&table.markdown());
     md.push('\n');
     let find = |letter: char| grids.iter().find(|g| g.panel.letter == letter);
     let _ = writeln!(

@@ -46,6 +46,7 @@ use std::path::{Path, PathBuf};
 pub use error::ReportError;
 use figures::write_text;
 use load::Run;
+use tabular::Table;
 
 /// The baseline policies, as `cargo xtask reproduce` names their folders (xtask's `Baseline::ALL`; a test there
 /// checks that the two agree). They are evaluated beside the trained runs and normalise the answer page's scores.
@@ -230,26 +231,20 @@ fn write_profile(
     let fig5 = curves::write_fig5(out, &cells.tasks, runs, args.smooth_episodes, args.formats)?;
     let kl = kl_figures::write_kl_figures(out, args.grid, args.formats)?;
 
-    let report = report_markdown(
+    let page = ReportPage {
         profile,
         runs,
         out,
-        args,
-        &cells,
-        &fig4,
-        &fig5,
-        &kl,
-        &verdicts_md,
-    );
-    let report = report.replacen(
-        "## Where and how the runs were made",
-        &format!(
-            "Beyond the paper: [the answer page's statistics](answer.md) (normalised aggregate, probability of \
-             improvement, performance profiles), [both evaluation modes](eval_modes.md), [run health](health.md) \
-             ({flagged}; health.md names every run and its flags).\n\n## Where and how the runs were made"
-        ),
-        1,
-    );
+        cells: &cells,
+        fig4: &fig4,
+        fig5: &fig5,
+        kl: &kl,
+        verdicts_md: &verdicts_md,
+        flagged: &flagged,
+        smooth_updates: args.smooth_updates,
+        smooth_episodes: args.smooth_episodes,
+    };
+    let report = report_markdown(&page);
     put("report.md", &report)?;
     let figures = answer
         .figure
@@ -283,18 +278,175 @@ fn distinct<'a>(values: impl Iterator<Item = &'a str>) -> String {
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn report_markdown(
-    profile: &str,
-    runs: &[&Run],
-    out: &Path,
-    args: &Options,
-    cells: &table::Cells,
-    fig4: &[(curves::ShareSummary, figures::Saved)],
-    fig5: &[curves::Fig5],
-    kl: &kl_figures::KlFigures,
-    verdicts_md: &str,
-) -> String {
+/// What `report.md` is made of: the runs, what the other pages computed and the figures already drawn.
+struct ReportPage<'a> {
+    profile: &'a str,
+    runs: &'a [&'a Run],
+    /// The report's folder, which the figure links are relative to.
+    out: &'a Path,
+    cells: &'a table::Cells,
+    fig4: &'a [(curves::ShareSummary, figures::Saved)],
+    fig5: &'a [curves::Fig5],
+    kl: &'a kl_figures::KlFigures,
+    verdicts_md: &'a str,
+    /// The run-health summary ("n of m runs flagged ...").
+    flagged: &'a str,
+    smooth_updates: usize,
+    smooth_episodes: usize,
+}
+
+/// Per-run wall times: total and spread.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct WallTimes {
+    total_s: f64,
+    runs: usize,
+    min_s: f64,
+    median_s: f64,
+    max_s: f64,
+}
+
+/// Where, with what and at what cost the runs were made, from their run.json and records.
+#[derive(Debug, Clone, PartialEq)]
+struct Provenance {
+    /// Distinct MuJoCo versions with run counts (empty: none recorded).
+    mujoco: String,
+    /// Distinct machines with run counts (empty: none recorded).
+    machines: String,
+    /// Distinct training commits with run counts.
+    code: String,
+    wall: Option<WallTimes>,
+    /// Total CPU time and how many runs recorded one, when any did.
+    cpu: Option<(f64, usize)>,
+    /// Runs with a run.json.
+    with_info: usize,
+    env_steps: u64,
+}
+
+fn provenance(runs: &[&Run]) -> Provenance {
+    let infos: Vec<&load::RunInfo> = runs.iter().filter_map(|r| r.info.as_ref()).collect();
+    let mut walls: Vec<f64> = infos.iter().filter_map(|i| i.wall_time_s).collect();
+    walls.sort_by(f64::total_cmp);
+    let cpus: Vec<f64> = infos.iter().filter_map(|i| i.cpu_time_s).collect();
+    Provenance {
+        mujoco: distinct(infos.iter().filter_map(|i| i.mujoco_version.as_deref())),
+        machines: distinct(infos.iter().filter_map(|i| i.machine.as_deref())),
+        // The commit that trained each run, so that a reader can tell which code a report's numbers come from; runs
+        // read from raw folders without a record do not name it.
+        code: distinct(
+            runs.iter()
+                .map(|r| r.code_version.as_deref().unwrap_or("not recorded")),
+        ),
+        wall: (!walls.is_empty()).then(|| WallTimes {
+            total_s: walls.iter().sum(),
+            runs: walls.len(),
+            min_s: walls[0],
+            median_s: walls[walls.len() / 2],
+            max_s: walls[walls.len() - 1],
+        }),
+        cpu: (!cpus.is_empty()).then(|| (cpus.iter().sum(), cpus.len())),
+        with_info: infos.len(),
+        env_steps: infos.iter().filter_map(|i| i.env_steps).sum(),
+    }
+}
+
+/// The hyperparameter table: every config.toml key with its distinct values and run counts.
+fn hyperparameter_table(runs: &[&Run]) -> Table<2> {
+    let mut keys: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
+    for run in runs {
+        for (k, v) in &run.config {
+            keys.entry(k.as_str()).or_default().push(v.as_str());
+        }
+    }
+    let mut table = Table::new(["Key", "Values"]);
+    for (k, values) in &keys {
+        table.push([format!("`{k}`"), distinct(values.iter().copied())]);
+    }
+    table
+}
+
+fn provenance_markdown(p: &Provenance) -> String {
+    let or_not = |s: &str| {
+        if s.is_empty() {
+            "not recorded".to_string()
+        } else {
+            s.to_string()
+        }
+    };
+    let mut md = String::new();
+    let _ = writeln!(md, "- MuJoCo version: {}", or_not(&p.mujoco));
+    let _ = writeln!(md, "- Machine: {}", or_not(&p.machines));
+    let _ = writeln!(
+        md,
+        "- Code (the commit that trained each run, from its record): {}",
+        p.code
+    );
+    match p.wall {
+        None => {
+            let _ = writeln!(md, "- Wall time: not recorded");
+        }
+        Some(w) => {
+            let _ = writeln!(
+                md,
+                "- Wall time: {:.1} h in total over {} runs (per run: min {:.0} s, median {:.0} s, max {:.0} s)",
+                w.total_s / 3600.0,
+                w.runs,
+                w.min_s,
+                w.median_s,
+                w.max_s
+            );
+        }
+    }
+    match p.cpu {
+        None => {
+            let _ = writeln!(md, "- CPU time: not recorded");
+        }
+        Some((total_s, runs)) => {
+            // Runs from before the CPU time was kept (or resumed from such a checkpoint) have none: say how many
+            // count.
+            let _ = writeln!(
+                md,
+                "- CPU time (each run's training thread, resumes included): {:.1} h in total over {runs} of {} runs",
+                total_s / 3600.0,
+                p.with_info
+            );
+        }
+    }
+    let _ = writeln!(md, "- Environment steps: {} in total\n", p.env_steps);
+    md
+}
+
+/// One Figure-5 panel's note per algorithm: seeds, episodes drawn, and what was cut or included.
+fn fig5_notes(curves: &[curves::CurveSummary]) -> String {
+    let notes: Vec<String> = curves
+        .iter()
+        .map(|s| {
+            let mut note = format!("{} {} seed(s), {} episodes", s.algo, s.seeds, s.episodes);
+            if s.longest > s.episodes {
+                let _ = write!(note, " (cut from {})", s.longest);
+            }
+            if s.unfinished > 0 {
+                let _ = write!(note, ", {} unfinished run(s) included", s.unfinished);
+            }
+            note
+        })
+        .collect();
+    notes.join("; ")
+}
+
+fn report_markdown(page: &ReportPage<'_>) -> String {
+    let ReportPage {
+        profile,
+        runs,
+        out,
+        cells,
+        fig4,
+        fig5,
+        kl,
+        verdicts_md,
+        flagged,
+        smooth_updates,
+        smooth_episodes,
+    } = *page;
     let mut md = String::new();
     let finished = runs.iter().filter(|r| r.is_finished()).count();
     let _ = writeln!(md, "# PPO-CIM reproduction report — profile `{profile}`\n");
@@ -311,92 +463,25 @@ fn report_markdown(
             .collect::<BTreeSet<_>>()
             .len()
     );
+    let _ = writeln!(
+        md,
+        "Beyond the paper: [the answer page's statistics](answer.md) (normalised aggregate, probability of \
+         improvement, performance profiles), [both evaluation modes](eval_modes.md), [run health](health.md) \
+         ({flagged}; health.md names every run and its flags).\n"
+    );
 
     let _ = writeln!(md, "## Where and how the runs were made\n");
-    let infos: Vec<&load::RunInfo> = runs.iter().filter_map(|r| r.info.as_ref()).collect();
-    let mujoco = distinct(infos.iter().filter_map(|i| i.mujoco_version.as_deref()));
-    let machines = distinct(infos.iter().filter_map(|i| i.machine.as_deref()));
-    let mut walls: Vec<f64> = infos.iter().filter_map(|i| i.wall_time_s).collect();
-    walls.sort_by(f64::total_cmp);
-    let steps: u64 = infos.iter().filter_map(|i| i.env_steps).sum();
-    let _ = writeln!(
-        md,
-        "- MuJoCo version: {}",
-        if mujoco.is_empty() {
-            "not recorded".into()
-        } else {
-            mujoco
-        }
-    );
-    let _ = writeln!(
-        md,
-        "- Machine: {}",
-        if machines.is_empty() {
-            "not recorded".into()
-        } else {
-            machines
-        }
-    );
-    // The commit that trained each run, so that a reader can tell which code a report's numbers come from; runs read
-    // from raw folders without a record do not name it.
-    let _ = writeln!(
-        md,
-        "- Code (the commit that trained each run, from its record): {}",
-        distinct(
-            runs.iter()
-                .map(|r| r.code_version.as_deref().unwrap_or("not recorded"))
-        )
-    );
-    if walls.is_empty() {
-        let _ = writeln!(md, "- Wall time: not recorded");
-    } else {
-        let total: f64 = walls.iter().sum();
-        let _ = writeln!(
-            md,
-            "- Wall time: {:.1} h in total over {} runs (per run: min {:.0} s, median {:.0} s, max {:.0} s)",
-            total / 3600.0,
-            walls.len(),
-            walls[0],
-            walls[walls.len() / 2],
-            walls[walls.len() - 1]
-        );
-    }
-    let cpus: Vec<f64> = infos.iter().filter_map(|i| i.cpu_time_s).collect();
-    if cpus.is_empty() {
-        let _ = writeln!(md, "- CPU time: not recorded");
-    } else {
-        // Runs from before the CPU time was kept (or resumed from such a checkpoint) have none: say how many count.
-        let _ = writeln!(
-            md,
-            "- CPU time (each run's training thread, resumes included): {:.1} h in total over {} of {} runs",
-            cpus.iter().sum::<f64>() / 3600.0,
-            cpus.len(),
-            infos.len()
-        );
-    }
-    let _ = writeln!(md, "- Environment steps: {steps} in total\n");
+    md.push_str(&provenance_markdown(&provenance(runs)));
 
     let _ = writeln!(
         md,
         "### Hyperparameters (config.toml, distinct values with run counts)\n"
     );
-    let mut keys: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
-    for run in runs {
-        for (k, v) in &run.config {
-            keys.entry(k.as_str()).or_default().push(v.as_str());
-        }
-    }
-    if keys.is_empty() {
+    let hyperparameters = hyperparameter_table(runs);
+    if hyperparameters.is_empty() {
         let _ = writeln!(md, "No config.toml found.\n");
     } else {
-        let _ = writeln!(md, "| Key | Values |\n|---|---|");
-        for (k, values) in &keys {
-            let _ = writeln!(
-                md,
-                "| `{k}` | {} |",
-                distinct(values.iter().copied()).replace('|', "\\|")
-            );
-        }
+        md.push_str(&hyperparameters.markdown());
         let without = runs.iter().filter(|r| r.config.is_empty()).count();
         if without > 0 {
             let _ = writeln!(
@@ -454,9 +539,8 @@ fn report_markdown(
         let _ = writeln!(
             md,
             "|ΔD_KL| / (|surrogate| + |ΔD_KL|) per update, from metrics.csv (batch means), smoothed by a \
-             moving mean of {} updates per seed, then averaged over seeds. The table's shares are \
-             unsmoothed means over all updates.\n",
-            args.smooth_updates
+             moving mean of {smooth_updates} updates per seed, then averaged over seeds. The table's shares are \
+             unsmoothed means over all updates.\n"
         );
         let summaries: Vec<curves::ShareSummary> = fig4.iter().map(|(s, _)| s.clone()).collect();
         let _ = writeln!(md, "{}", curves::share_table(&summaries));
@@ -478,36 +562,16 @@ fn report_markdown(
         let _ = writeln!(
             md,
             "Episode return against episode (episodes.csv), each seed smoothed by a trailing moving mean \
-             of {} episodes, then mean ± std (population) over seeds; seeds aligned by episode index, \
-             each curve cut at its algorithm's shortest seed.\n",
-            args.smooth_episodes
+             of {smooth_episodes} episodes, then mean ± std (population) over seeds; seeds aligned by episode index, \
+             each curve cut at its algorithm's shortest seed.\n"
         );
-        for curves::Fig5 {
-            task,
-            files,
-            curves: summaries,
-        } in fig5
-        {
-            let notes: Vec<String> = summaries
-                .iter()
-                .map(|s| {
-                    let mut note =
-                        format!("{} {} seed(s), {} episodes", s.algo, s.seeds, s.episodes);
-                    if s.longest > s.episodes {
-                        let _ = write!(note, " (cut from {})", s.longest);
-                    }
-                    if s.unfinished > 0 {
-                        let _ = write!(note, ", {} unfinished run(s) included", s.unfinished);
-                    }
-                    note
-                })
-                .collect();
+        for f in fig5 {
             let _ = writeln!(
                 md,
                 "- {}: {} — {}",
-                paper::task_label(task),
-                files.links(out, "png"),
-                notes.join("; ")
+                paper::task_label(&f.task),
+                f.files.links(out, "png"),
+                fig5_notes(&f.curves)
             );
         }
         md.push('\n');
