@@ -409,7 +409,7 @@ pub fn markdown(
     let mut md = format!(
         "# The answer page's statistics — profile `{profile}`\n\n\
          Scores are the Table-3 evaluation means of the finished runs (one per seed). Normalised: 0 = the worse, \
-         1 = the better of the task's random-action and zero-action baselines (see `xtask/src/report/answer.rs` \
+         1 = the better of the task's random-action and zero-action baselines (see `crates/report/src/answer.rs` \
          for why and for the degenerate case). Intervals: {}% stratified percentile bootstrap, {} resamples, \
          seed {}.\n\n",
         (bootstrap.confidence() * 100.0).round(),

@@ -162,7 +162,7 @@ fn percent(v: Option<f64>) -> String {
 pub fn markdown(profile: &str, runs: &[&Run]) -> String {
     let mut md = format!(
         "# Run health — profile `{profile}`\n\n\
-         Thresholds (why: `xtask/src/report/health.rs`): σ collapsed < {SIGMA_COLLAPSED}, σ exploded > \
+         Thresholds (why: `crates/report/src/health.rs`): σ collapsed < {SIGMA_COLLAPSED}, σ exploded > \
          {SIGMA_EXPLODED}, σ at its bound within {:.0} % of the parametrisation's bound, KL > 1 in any update, \
          saturated > {:.0} % of the action components of the Table-3 evaluation at a bound. σ is the geometric mean \
          over action dimensions implied by the mean entropy of the last bin of updates.\n\n",
