@@ -25,6 +25,10 @@
 //! distribution, Welch, IQM, bootstrap, probability of improvement) are the `stats` crate's.
 //!
 //! The report links no simulator: it reads what runs wrote, and draws Figures 2–3 from `divergence`.
+//!
+//! CSV, read (`metrics.csv`, `episodes.csv`) and written (`table3.csv`, `stats.csv`, `answer.csv`), goes through
+//! the `csv` crate rather than `split(',')`: it handles quoting and reports the line of a bad row, and the
+//! workspace already depends on it for the run logs. Every page's table is one [`tabular::Table`].
 
 pub mod answer;
 pub mod curves;

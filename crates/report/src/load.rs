@@ -276,42 +276,73 @@ fn flatten(prefix: &str, value: &toml::Value, out: &mut BTreeMap<String, String>
     }
 }
 
-/// A header-indexed numeric CSV reader: no quoting (the contract's files are numbers and booleans).
+/// A header-indexed CSV table, split by the `csv` crate (quoting, line positions); fields are trimmed and blank
+/// lines skipped. The contract's files hold numbers, booleans and empty fields.
 struct Csv<'a> {
     path: &'a Path,
-    header: Vec<&'a str>,
-    rows: Vec<(usize, Vec<&'a str>)>,
+    header: Vec<String>,
+    /// Each row with its 1-based line.
+    rows: Vec<(usize, csv::StringRecord)>,
 }
+
+/// A row of a [`Csv`]: its 1-based line and its fields (as many as the header's).
+type CsvRow = (usize, csv::StringRecord);
 
 impl<'a> Csv<'a> {
     fn parse(path: &'a Path, text: &'a str) -> Result<Self, LoadError> {
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty());
-        let header: Vec<&str> = match lines.next() {
-            Some((_, line)) => line.split(',').map(str::trim).collect(),
-            None => Vec::new(),
-        };
+        // Flexible: a row of the wrong width is reported below with the column and header name where it differs.
+        let mut reader = csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .trim(csv::Trim::All)
+            .from_reader(text.as_bytes());
+        let mut header: Option<Vec<String>> = None;
         let mut rows = Vec::new();
-        for (index, line) in lines {
-            let fields: Vec<&str> = line.split(',').map(str::trim).collect();
-            if fields.len() != header.len() {
+        for record in reader.records() {
+            let record = record.map_err(|e| {
+                let line = e.position().map_or(0, csv::Position::line);
+                LoadError::Csv {
+                    path: path.to_path_buf(),
+                    line: usize::try_from(line).unwrap_or(usize::MAX),
+                    column: 1,
+                    field: "(row)".into(),
+                    message: e.to_string(),
+                }
+            })?;
+            let line = record
+                .position()
+                .map_or(0, |p| usize::try_from(p.line()).unwrap_or(usize::MAX));
+            // A line of spaces is one empty field after trimming: blank, like an empty line (which csv skips).
+            if record.len() == 1 && record[0].is_empty() {
+                continue;
+            }
+            let Some(header) = &header else {
+                header = Some(record.iter().map(str::to_owned).collect());
+                continue;
+            };
+            if record.len() != header.len() {
                 return Err(LoadError::Csv {
                     path: path.to_path_buf(),
-                    line: index + 1,
-                    column: fields.len().min(header.len()) + 1,
-                    field: header.get(fields.len()).unwrap_or(&"(extra)").to_string(),
+                    line,
+                    column: record.len().min(header.len()) + 1,
+                    field: header
+                        .get(record.len())
+                        .map_or("(extra)", String::as_str)
+                        .to_string(),
                     message: format!(
                         "row has {} fields, the header has {}",
-                        fields.len(),
+                        record.len(),
                         header.len()
                     ),
                 });
             }
-            rows.push((index + 1, fields));
+            rows.push((line, record));
         }
-        Ok(Self { path, header, rows })
+        Ok(Self {
+            path,
+            header: header.unwrap_or_default(),
+            rows,
+        })
     }
 
     fn column(&self, name: &str) -> Result<usize, LoadError> {
@@ -327,14 +358,14 @@ impl<'a> Csv<'a> {
 
     fn value<T: std::str::FromStr>(
         &self,
-        row: &(usize, Vec<&str>),
+        row: &CsvRow,
         column: usize,
         allow_empty: bool,
     ) -> Result<Option<T>, LoadError>
     where
         T::Err: fmt::Display,
     {
-        let text = row.1[column];
+        let text = &row.1[column];
         if text.is_empty() {
             if allow_empty {
                 return Ok(None);
@@ -351,13 +382,13 @@ impl<'a> Csv<'a> {
             path: self.path.to_path_buf(),
             line,
             column: column + 1,
-            field: self.header[column].to_string(),
+            field: self.header[column].clone(),
             message,
         }
     }
 }
 
-fn parse_finite(csv: &Csv<'_>, row: &(usize, Vec<&str>), column: usize) -> Result<f64, LoadError> {
+fn parse_finite(csv: &Csv<'_>, row: &CsvRow, column: usize) -> Result<f64, LoadError> {
     let value: f64 = csv.value(row, column, false)?.unwrap_or_default();
     if value.is_finite() {
         Ok(value)
@@ -699,6 +730,29 @@ mod tests {
         assert!(err.contains("no column `episode`"), "{err}");
         let nan = "episode,return\n0,NaN\n";
         assert!(parse_episodes(path, nan).is_err());
+    }
+
+    #[test]
+    fn csv_skips_blank_lines_but_counts_them_and_reads_quoted_fields() {
+        let path = Path::new("e.csv");
+        let text = "\nepisode, return\n\n0, 1.5\n   \n1,\"2.5\"\n2,x\n";
+        let err = parse_episodes(path, text).unwrap_err().to_string();
+        // Line 7 of the file, although the fourth non-blank one.
+        assert!(err.contains("e.csv:7: column 2 (`return`)"), "{err}");
+        let rows = parse_episodes(path, &text.replace("2,x\n", "")).unwrap();
+        assert_eq!(
+            rows,
+            [
+                EpisodeRow {
+                    episode: 0,
+                    episode_return: 1.5
+                },
+                EpisodeRow {
+                    episode: 1,
+                    episode_return: 2.5
+                }
+            ]
+        );
     }
 
     #[test]
