@@ -200,6 +200,9 @@ pub fn save(figure: &impl Figure, stem: &Path, formats: Formats) -> Result<Saved
 }
 
 /// Viridis, sampled at nine evenly spaced points (matplotlib's table), interpolated linearly.
+// Not `colorous::VIRIDIS`: that crate interpolates the full 256-colour table, which agrees with these nine stops at
+// the stops but differs between them (at 961 of 1001 evenly spaced t, by up to 19 in a channel), so it would redraw
+// every committed heat map of Figures 2 and 3. Nine stops are plenty for a colour scale read by eye.
 pub fn viridis(t: f64) -> RGBColor {
     const STOPS: [(u8, u8, u8); 9] = [
         (68, 1, 84),
