@@ -389,46 +389,12 @@ pub fn maxima_markdown(grids: &[PanelGrid]) -> String {
 mod tests {
     use super::*;
 
-    /// KL(N(μ1, σ1²) ‖ N(μ2, σ2²)) in closed form, written out independently of `divergence`.
-    fn kl_closed(mu1: f64, s1: f64, mu2: f64, s2: f64) -> f64 {
-        (s2 / s1).ln() + (s1 * s1 + (mu1 - mu2).powi(2)) / (2.0 * s2 * s2) - 0.5
-    }
-
     #[test]
-    fn grid_matches_closed_form_and_the_corner_maxima() {
-        for panel in PANELS {
-            let grid = PanelGrid::compute(panel, 7).unwrap();
-            for (j, &s2) in grid.sigmas.iter().enumerate() {
-                for (i, &s1) in grid.sigmas.iter().enumerate() {
-                    let forward = kl_closed(panel.mu1, s1, panel.mu2, s2);
-                    let backward = kl_closed(panel.mu2, s2, panel.mu1, s1);
-                    // Relative 1e-12: the closed form and the library agree to rounding.
-                    let tol = 1e-12 * forward.abs().max(1.0);
-                    assert!((grid.kl[j * 7 + i] - forward).abs() < tol);
-                    assert!((grid.delta[j * 7 + i] - (forward - backward)).abs() < tol * 2.0);
-                }
-            }
-            let max = grid.max_kl();
-            assert_eq!((max.sigma1, max.sigma2), (panel.sigma.1, panel.sigma.0));
-        }
-        // Panel (d) maximum by hand: ln(0.01) + (1 + 1)/(2·10⁻⁴) − ½ = 9994.89483...
-        let d = PanelGrid::compute(PANELS[3], 2).unwrap();
-        assert!((d.max_kl().value - (0.01f64.ln() + 1e4 - 0.5)).abs() < 1e-9);
-        // Panel (a) has equal means: ΔD_KL is antisymmetric under σ1 ↔ σ2.
-        let a = PanelGrid::compute(PANELS[0], 5).unwrap();
-        assert!((a.delta[1] + a.delta[5]).abs() < 1e-12);
-    }
-
-    #[test]
-    fn maxima_verdicts_state_the_papers_numbers() {
-        let grids: Vec<PanelGrid> = PANELS
-            .iter()
-            .map(|&p| PanelGrid::compute(p, 3).unwrap())
-            .collect();
-        let md = maxima_markdown(&grids);
-        // (b): ln(0.1) + 0.02/0.0002 − ½ = 97.197; (d) 9994.9: both within half a decade of 80, 10^4.
-        assert!(md.contains("97.20 → 9994.9"), "{md}");
-        assert!(md.contains("**Holds** (same order"), "{md}");
-        assert!(!same_order(800.0, 80.0) && same_order(97.2, 80.0));
+    fn same_order_means_within_half_a_decade() {
+        // √10 ≈ 3.162: 97.2 is 1.2 × 80, 800 is 10 × 80.
+        assert!(
+            same_order(97.2, 80.0) && same_order(80.0 * 3.1, 80.0) && same_order(80.0 / 3.1, 80.0)
+        );
+        assert!(!same_order(800.0, 80.0) && !same_order(80.0 / 3.2, 80.0));
     }
 }

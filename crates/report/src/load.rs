@@ -714,57 +714,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn csv_errors_name_line_column_and_field() {
-        let path = Path::new("x/episodes.csv");
-        let text =
-            "episode,env_steps,return,length,terminated\n0,10,1.5,10,false\n1,20,abc,10,true\n";
-        let err = parse_episodes(path, text).unwrap_err().to_string();
-        assert!(
-            err.contains("x/episodes.csv:3: column 3 (`return`)"),
-            "{err}"
-        );
-        let short = "episode,env_steps,return,length,terminated\n0,10,1.5\n";
-        let err = parse_episodes(path, short).unwrap_err().to_string();
-        assert!(err.contains(":2:") && err.contains("3 fields"), "{err}");
-        let err = parse_episodes(path, "ep,return\n").unwrap_err().to_string();
-        assert!(err.contains("no column `episode`"), "{err}");
-        let nan = "episode,return\n0,NaN\n";
-        assert!(parse_episodes(path, nan).is_err());
-    }
-
-    #[test]
-    fn csv_skips_blank_lines_but_counts_them_and_reads_quoted_fields() {
-        let path = Path::new("e.csv");
-        let text = "\nepisode, return\n\n0, 1.5\n   \n1,\"2.5\"\n2,x\n";
-        let err = parse_episodes(path, text).unwrap_err().to_string();
-        // Line 7 of the file, although the fourth non-blank one.
-        assert!(err.contains("e.csv:7: column 2 (`return`)"), "{err}");
-        let rows = parse_episodes(path, &text.replace("2,x\n", "")).unwrap();
-        assert_eq!(
-            rows,
-            [
-                EpisodeRow {
-                    episode: 0,
-                    episode_return: 1.5
-                },
-                EpisodeRow {
-                    episode: 1,
-                    episode_return: 2.5
-                }
-            ]
-        );
-    }
-
-    #[test]
-    fn metrics_allow_empty_optional_fields() {
-        let text = "update,surrogate,delta_kl,beta\n0,0.5,,1\n1,,0.01,\n";
-        let rows = parse_metrics(Path::new("m.csv"), text).unwrap();
-        assert_eq!(rows[0].delta_kl, None);
-        assert_eq!(rows[1].surrogate, None);
-        assert_eq!(rows[1].delta_kl, Some(0.01));
-    }
-
-    #[test]
     fn json_and_toml_errors_give_positions() {
         let err =
             parse_json::<EvalResult>(Path::new("e.json"), "{\"episodes\": 100,\n \"mean\": }")

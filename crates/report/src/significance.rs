@@ -493,24 +493,3 @@ pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, St
     let s = compute(cells, bootstrap);
     (markdown(profile, &s, bootstrap), csv(profile, &s))
 }
-
-#[cfg(test)]
-mod p_value_tests {
-    use super::p_value_csv;
-
-    #[test]
-    fn p_values_print_at_four_significant_digits() {
-        for (p, printed) in [
-            (0.6788760633652796, "0.6789"),
-            (0.004297769433477953, "0.004298"),
-            (0.012606160070690297, "0.01261"),
-            (0.099996, "0.1000"),
-            (1.0, "1.000"),
-            (0.00012344, "0.0001234"),
-            (0.000012345, "1.234e-5"),
-            (0.0, "0"),
-        ] {
-            assert_eq!(p_value_csv(p), printed, "p = {p}");
-        }
-    }
-}

@@ -1,0 +1,188 @@
+//! The page builders' public pieces: the shared table renderer, the answer page's normaliser, stats.csv's p-values,
+//! Figures 2–3's grids and maxima, and the run-log CSV parsers with their error positions.
+
+use std::path::Path;
+
+use report::answer::{BaselineScore, Normaliser};
+use report::kl_figures::{PANELS, PanelGrid, maxima_markdown};
+use report::load::{EpisodeRow, parse_episodes, parse_metrics};
+use report::significance::p_value_csv;
+use report::tabular::Table;
+
+#[test]
+fn tables_render_as_markdown_and_csv() {
+    let mut t = Table::new(["a", "b"]);
+    assert!(t.is_empty());
+    t.push(["1".into(), "x | y".into()]);
+    t.push(["".into(), "q,\"r\"".into()]);
+    // A `|` in a cell is escaped; an empty cell stays empty.
+    assert_eq!(
+        t.markdown(),
+        "| a | b |\n|---|---|\n| 1 | x \\| y |\n|  | q,\"r\" |\n"
+    );
+    // Only the field holding a comma and quotes is quoted (quotes doubled); `\n` ends every line.
+    assert_eq!(t.csv(), "a,b\n1,x | y\n,\"q,\"\"r\"\"\"\n");
+    assert_eq!(t.header(), &["a".to_string(), "b".to_string()]);
+    assert_eq!(t.rows().len(), 2);
+}
+
+/// A baseline of `mean` with no spread over 100 episodes.
+fn exact(mean: f64) -> Option<BaselineScore> {
+    Some(BaselineScore {
+        mean,
+        std: 0.0,
+        episodes: 100,
+    })
+}
+
+#[test]
+fn normalisers_and_the_degenerate_denominator() {
+    // Hopper-like: random 17.1, zero 116.4 → 116.4 is 1, 17.1 is 0, 66.75 is 0.5.
+    let n = Normaliser::from_baselines(exact(17.1), exact(116.4));
+    assert_eq!(n.apply(116.4), Some(1.0));
+    assert_eq!(n.apply(17.1), Some(0.0));
+    assert!((n.apply(66.75).unwrap() - 0.5).abs() < 1e-12);
+    // Reacher-like (zero better than random, both negative): lower −102, upper −29.
+    let n = Normaliser::from_baselines(exact(-102.0), exact(-29.0));
+    assert_eq!(n.apply(-29.0), Some(1.0));
+    // Swimmer under `released` (docs/results/released): random 0.079 ± 4.912, zero 0.156 ± 4.580, 100 episodes
+    // each. SE of the difference = √(4.912²/100 + 4.580²/100) = 0.6716, × 1.96 = 1.316 > range 0.077: noise.
+    let swimmer = |mean, std| {
+        Some(BaselineScore {
+            mean,
+            std,
+            episodes: 100,
+        })
+    };
+    let n = Normaliser::from_baselines(swimmer(0.079, 4.912), swimmer(0.156, 4.580));
+    assert!(
+        matches!(&n, Normaliser::Degenerate(why) if why.contains("1.316")),
+        "{n:?}"
+    );
+    // The same spread around Hopper's far-apart means is no reason to leave it out (SE ≈ 1.04 ≪ 99).
+    let n = Normaliser::from_baselines(swimmer(17.063, 9.175), swimmer(116.404, 4.807));
+    assert!(matches!(n, Normaliser::Range { .. }), "{n:?}");
+    // Indistinguishable baselines (range 0.5 < 1 % of 100) and a missing one are left out, by name.
+    for n in [
+        Normaliser::from_baselines(exact(100.0), exact(100.5)),
+        Normaliser::from_baselines(exact(0.0), exact(0.0)),
+        Normaliser::from_baselines(None, exact(3.0)),
+    ] {
+        assert!(matches!(n, Normaliser::Degenerate(_)), "{n:?}");
+        assert_eq!(n.apply(1.0), None);
+    }
+}
+
+#[test]
+fn p_values_print_at_four_significant_digits() {
+    for (p, printed) in [
+        (0.6788760633652796, "0.6789"),
+        (0.004297769433477953, "0.004298"),
+        (0.012606160070690297, "0.01261"),
+        (0.099996, "0.1000"),
+        (1.0, "1.000"),
+        (0.00012344, "0.0001234"),
+        (0.000012345, "1.234e-5"),
+        (0.0, "0"),
+    ] {
+        assert_eq!(p_value_csv(p), printed, "p = {p}");
+    }
+}
+
+/// KL(N(μ1, σ1²) ‖ N(μ2, σ2²)) in closed form, written out independently of `divergence`.
+fn kl_closed(mu1: f64, s1: f64, mu2: f64, s2: f64) -> f64 {
+    (s2 / s1).ln() + (s1 * s1 + (mu1 - mu2).powi(2)) / (2.0 * s2 * s2) - 0.5
+}
+
+#[test]
+fn grid_matches_closed_form_and_the_corner_maxima() {
+    for panel in PANELS {
+        let grid = PanelGrid::compute(panel, 7).unwrap();
+        for (j, &s2) in grid.sigmas.iter().enumerate() {
+            for (i, &s1) in grid.sigmas.iter().enumerate() {
+                let forward = kl_closed(panel.mu1, s1, panel.mu2, s2);
+                let backward = kl_closed(panel.mu2, s2, panel.mu1, s1);
+                // Relative 1e-12: the closed form and the library agree to rounding.
+                let tol = 1e-12 * forward.abs().max(1.0);
+                assert!((grid.kl[j * 7 + i] - forward).abs() < tol);
+                assert!((grid.delta[j * 7 + i] - (forward - backward)).abs() < tol * 2.0);
+            }
+        }
+        let max = grid.max_kl();
+        assert_eq!((max.sigma1, max.sigma2), (panel.sigma.1, panel.sigma.0));
+    }
+    // Panel (d) maximum by hand: ln(0.01) + (1 + 1)/(2·10⁻⁴) − ½ = 9994.89483...
+    let d = PanelGrid::compute(PANELS[3], 2).unwrap();
+    assert!((d.max_kl().value - (0.01f64.ln() + 1e4 - 0.5)).abs() < 1e-9);
+    // Panel (a) has equal means: ΔD_KL is antisymmetric under σ1 ↔ σ2.
+    let a = PanelGrid::compute(PANELS[0], 5).unwrap();
+    assert!((a.delta[1] + a.delta[5]).abs() < 1e-12);
+}
+
+#[test]
+fn maxima_verdicts_state_the_papers_numbers() {
+    let grids: Vec<PanelGrid> = PANELS
+        .iter()
+        .map(|&p| PanelGrid::compute(p, 3).unwrap())
+        .collect();
+    let md = maxima_markdown(&grids);
+    // (b): ln(0.1) + 0.02/0.0002 − ½ = 97.197; (d) 9994.9: both within half a decade of 80, 10^4.
+    assert!(md.contains("97.20 → 9994.9"), "{md}");
+    assert!(md.contains("**Holds** (same order"), "{md}");
+    // The table goes through the shared renderer: header, separator, one row per panel.
+    assert!(md.contains("| Panel | μ1 | μ2 | σ range |"), "{md}");
+    assert!(
+        md.contains("|---|---|---|---|---|---|---|\n| (a) |"),
+        "{md}"
+    );
+}
+
+#[test]
+fn csv_errors_name_line_column_and_field() {
+    let path = Path::new("x/episodes.csv");
+    let text = "episode,env_steps,return,length,terminated\n0,10,1.5,10,false\n1,20,abc,10,true\n";
+    let err = parse_episodes(path, text).unwrap_err().to_string();
+    assert!(
+        err.contains("x/episodes.csv:3: column 3 (`return`)"),
+        "{err}"
+    );
+    let short = "episode,env_steps,return,length,terminated\n0,10,1.5\n";
+    let err = parse_episodes(path, short).unwrap_err().to_string();
+    assert!(err.contains(":2:") && err.contains("3 fields"), "{err}");
+    let err = parse_episodes(path, "ep,return\n").unwrap_err().to_string();
+    assert!(err.contains("no column `episode`"), "{err}");
+    let nan = "episode,return\n0,NaN\n";
+    assert!(parse_episodes(path, nan).is_err());
+}
+
+#[test]
+fn csv_skips_blank_lines_but_counts_them_and_reads_quoted_fields() {
+    let path = Path::new("e.csv");
+    let text = "\nepisode, return\n\n0, 1.5\n   \n1,\"2.5\"\n2,x\n";
+    let err = parse_episodes(path, text).unwrap_err().to_string();
+    // Line 7 of the file, although the fourth non-blank one.
+    assert!(err.contains("e.csv:7: column 2 (`return`)"), "{err}");
+    let rows = parse_episodes(path, &text.replace("2,x\n", "")).unwrap();
+    assert_eq!(
+        rows,
+        [
+            EpisodeRow {
+                episode: 0,
+                episode_return: 1.5
+            },
+            EpisodeRow {
+                episode: 1,
+                episode_return: 2.5
+            }
+        ]
+    );
+}
+
+#[test]
+fn metrics_allow_empty_optional_fields() {
+    let text = "update,surrogate,delta_kl,beta\n0,0.5,,1\n1,,0.01,\n";
+    let rows = parse_metrics(Path::new("m.csv"), text).unwrap();
+    assert_eq!(rows[0].delta_kl, None);
+    assert_eq!(rows[1].surrogate, None);
+    assert_eq!(rows[1].delta_kl, Some(0.01));
+}
