@@ -1,9 +1,16 @@
-"""The ppo_cim tasks against Gymnasium 0.29.1's own v4 tasks (from PyPI, on the ``mujoco`` 2.3.7 wheel; ppo_cim
-runs on Debian's MuJoCo 2.2.2), Gymnasium's env checker, and bad input.
+"""The ppo_cim tasks against Gymnasium 0.29.1's own v4 tasks (from PyPI, on the ``mujoco`` 2.3.1.post1 wheel with
+NumPy 1.26.4, the pins of tests/golden/requirements.txt, under which Gymnasium's trajectories are bit-identical to
+Debian's MuJoCo 2.2.2 that ppo_cim runs on), Gymnasium's env checker, and bad input.
 
 Precision achieved (measured with this suite, 1,000+ steps per task in segments of 20): with float64 actions,
-observations, rewards and info values agree to a relative error (|a − b| / max(1, |b|)) below 5e-13, terminations
-and truncations exactly, and info keys exactly. The tolerance below, 1e-11, is 20× that. With float32 actions (what
+observations, rewards and info values agree to a relative error (|a − b| / max(1, |b|)) of 0 (bit for bit) on
+Humanoid, HumanoidStandup, Pusher, InvertedPendulum and InvertedDoublePendulum, below 2e-13 on the others but
+HalfCheetah, whose observations reach 3.4e-11 (the same under the mujoco 2.3.7 wheel: the difference comes from
+the segment's start through ``set_state``, not from the MuJoCo version; trajectories from ``reset`` replay bit for
+bit in crates/envs/tests/conformance.rs). Terminations, truncations and info keys agree exactly. The tolerance, 1e-11,
+is 50× the measured error; HalfCheetah's is 1e-10, 3× its measured error. Under the mujoco 2.3.7 wheel, contacts
+amplify MuJoCo's last-bit differences from 2.2.2 within a segment: HumanoidStandup, which starts lying on the floor,
+then diverges visibly within 7 steps, which is why the pins are those of the golden traces. With float32 actions (what
 ``action_space.sample()`` gives) Gymnasium computes the control cost in float32 (``np.square`` of a float32 array)
 while ppo_cim computes it in float64, so rewards then differ by float32 rounding (up to 3e-7 relative, measured);
 ``test_float32_actions`` bounds that at 1e-6.
@@ -19,6 +26,8 @@ from conformance import segments
 
 GYM_IDS = [env_id[len("ppo_cim/"):] for env_id in ppo_cim.ENV_IDS]
 TOL = 1e-11
+# Per-task tolerances where the measured error is larger (see the module docs).
+TASK_TOL = {"HalfCheetah-v4": 1e-10}
 
 
 def rel(a, b):
@@ -59,17 +68,18 @@ def test_spec_and_spaces_match_gymnasium(gym_id):
     [(g, {}) for g in GYM_IDS] + [("Ant-v4", {"use_contact_forces": True})],
 )
 def test_steps_match_gymnasium(gym_id, kwargs):
+    tol = TASK_TOL.get(gym_id, TOL)
     steps = 0
     for ours, theirs in segments(gym_id, 1000, 20, **kwargs):
         if ours[1] is None:
             continue
         steps += 1
-        assert rel(ours[0], theirs[0]) < TOL
-        assert rel(ours[1], theirs[1]) < TOL
+        assert rel(ours[0], theirs[0]) < tol
+        assert rel(ours[1], theirs[1]) < tol
         assert (ours[2], ours[3]) == (theirs[2], theirs[3])
         assert set(ours[4]) == set(theirs[4])
         for key, value in theirs[4].items():
-            assert rel(ours[4][key], value) < TOL, key
+            assert rel(ours[4][key], value) < tol, key
     assert steps >= 1000
 
 
@@ -152,6 +162,6 @@ def test_bad_input_raises():
     with pytest.raises(ValueError, match="qvel"):
         env.set_state(np.zeros(6), np.full(6, np.inf))
     with pytest.raises(gymnasium.error.Error):
-        gymnasium.make("ppo_cim/Pusher-v4")
+        gymnasium.make("ppo_cim/Walker3d-v4")
     with pytest.raises(ValueError, match="unknown task"):
-        ppo_cim.MujocoTaskEnv("pusher")
+        ppo_cim.MujocoTaskEnv("walker3d")

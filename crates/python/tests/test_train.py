@@ -136,7 +136,7 @@ def test_committed_records_load():
 
 def test_bad_input_raises(tmp_path):
     with pytest.raises(ValueError, match="unknown task"):
-        ppo_cim.train("pusher", "ppo-cim", out=tmp_path / "a", episodes=1)
+        ppo_cim.train("walker3d", "ppo-cim", out=tmp_path / "a", episodes=1)
     with pytest.raises(ValueError, match="ppo-cim"):
         ppo_cim.train("pendulum", "ppo-magic", out=tmp_path / "b", episodes=1)
     with pytest.raises(ValueError, match="profile"):
