@@ -2,6 +2,8 @@
 //!
 //! The library part only holds helpers shared by those tests.
 
+pub mod module_graph;
+
 use std::path::{Path, PathBuf};
 
 /// The workspace root (the folder holding the root `Cargo.toml`).

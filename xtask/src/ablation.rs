@@ -628,7 +628,7 @@ mod tests {
         let filled = agents::profile::resolve(
             "paper-filled",
             "hopper",
-            agents::config::Algo::PpoClip,
+            agents::config::Algo::PPO_CLIP,
             0,
             facts,
         )
@@ -642,7 +642,7 @@ mod tests {
         // `paper` plus `sets`, with the two keys that may differ (the name and the unused σ floor of the softplus
         // head) taken from the profile.
         let paper_plus = |sets: &[&str]| {
-            let mut summed = agents::profile::paper("hopper", agents::config::Algo::PpoClip, 0);
+            let mut summed = agents::profile::paper("hopper", agents::config::Algo::PPO_CLIP, 0);
             apply(&mut summed, sets);
             summed.profile = filled.profile.clone();
             summed.policy.sigma_min = filled.policy.sigma_min;

@@ -86,7 +86,7 @@ fn run_baseline(args: &Args, name: &str) -> anyhow::Result<()> {
     let reference = agents::run::resolve_config(
         &args.profile,
         task_name,
-        agents::config::Algo::PpoKl, // as `reproduce`: the grid's first algorithm
+        agents::config::Algo::PPO_KL, // as `reproduce`: the grid's first algorithm
         args.seed,
         None,
         &[],

@@ -9,11 +9,14 @@ use clap::{Parser, Subcommand};
 
 mod ablation;
 mod baselines;
+mod cli;
 mod env_trace;
 mod eval;
 mod grid;
 mod progress;
 mod record;
+#[cfg(test)]
+mod registry_tests;
 mod report;
 mod reproduce;
 mod slurm;

@@ -706,7 +706,7 @@ impl RunMonitor<'_> {
 pub fn resume_command() -> String {
     let args: Vec<String> = std::env::args_os()
         .skip(1)
-        .map(|a| crate::slurm::shell_quote(&a.to_string_lossy()))
+        .map(|a| crate::cli::shell_quote(&a.to_string_lossy()))
         .collect();
     // `cargo run` (the `xtask` alias) sets CARGO and the package's name in the environment of what it runs.
     let via_cargo = std::env::var_os("CARGO").is_some()
@@ -717,14 +717,12 @@ pub fn resume_command() -> String {
         let exe = std::env::current_exe()
             .map(|p| p.to_string_lossy().into_owned())
             .unwrap_or_else(|_| "xtask".to_owned());
-        crate::slurm::shell_quote(&exe)
+        crate::cli::shell_quote(&exe)
     };
     format!("{program} {}", args.join(" "))
 }
 
-/// The environment variable through which a job script adds its own way of resuming (e.g. the `sbatch` command
-/// that resubmits this array task) to the interrupt message.
-pub const RESUME_HINT_VAR: &str = "XTASK_RESUME_HINT";
+use crate::cli::RESUME_HINT_VAR;
 
 /// On SIGINT or SIGTERM, prints how to resume and exits with 128 + the signal's number. A second signal while the
 /// message is written ends the process at once, as the default action would have. Installed once per process

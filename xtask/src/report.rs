@@ -117,7 +117,10 @@ mod tests {
     #[test]
     fn the_reports_names_are_the_registries() {
         assert_eq!(::report::paper::PAPER_TASKS, crate::grid::PAPER_TASKS);
-        assert_eq!(::report::paper::PAPER_ALGOS, crate::grid::PAPER_ALGOS);
+        assert_eq!(
+            ::report::paper::PAPER_ALGOS,
+            crate::grid::ALGOS[..::report::paper::PAPER_ALGOS.len()]
+        );
         assert_eq!(::report::BASELINES, crate::grid::BASELINES);
     }
 

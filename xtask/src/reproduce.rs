@@ -129,10 +129,10 @@ pub fn prepare(args: &Args) -> anyhow::Result<Prepared> {
     } else {
         args.profile.to_ascii_lowercase()
     };
-    if !agents::profile::PROFILES.contains(&profile.as_str()) {
+    if !agents::profile::names().contains(&profile.as_str()) {
         bail!(
             "--profile `{profile}` is unknown; valid profiles: {}",
-            agents::profile::PROFILES.join(", ")
+            agents::profile::names().join(", ")
         )
     }
     // A first look: one seed of every task and algorithm; every protocol profile: the four seeds of its grid.
@@ -143,7 +143,7 @@ pub fn prepare(args: &Args) -> anyhow::Result<Prepared> {
         None => PAPER_TASKS.iter().map(|s| (*s).to_owned()).collect(),
     };
     let algos = match &args.algos {
-        Some(text) => grid::parse_names("--algos", text, &PAPER_ALGOS)?,
+        Some(text) => grid::parse_names("--algos", text, &grid::ALGOS)?,
         None => PAPER_ALGOS.iter().map(|s| (*s).to_owned()).collect(),
     };
     let shard = args.shard.unwrap_or(Shard::WHOLE);
@@ -156,7 +156,7 @@ pub fn prepare(args: &Args) -> anyhow::Result<Prepared> {
     if let Some(episodes) = args.eval_episodes {
         overrides.push(("eval.episodes".to_owned(), episodes.to_string()));
     }
-    overrides.extend(crate::train::parse_sets(&args.overrides)?);
+    overrides.extend(crate::cli::parse_sets(&args.overrides)?);
     if let Some(name) = &args.variant
         && !agents::config::is_folder_safe_name(name)
     {

@@ -12,6 +12,8 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, anyhow, bail};
 use clap::Parser;
 
+use crate::cli::shell_quote;
+
 /// Arguments of `cargo xtask slurm`.
 #[derive(Debug, Clone, clap::Args)]
 pub struct Args {
@@ -167,7 +169,7 @@ pub fn render(args: &Args, binary: &Path, workdir: &Path) -> anyhow::Result<Stri
     text.push_str("# Printed by an interrupted shard (scancel, time limit) beside the command that resumes it.\n");
     text.push_str(&format!(
         "export {}=\"sbatch --array=${{SLURM_ARRAY_TASK_ID}} \"{}\n",
-        crate::progress::RESUME_HINT_VAR,
+        crate::cli::RESUME_HINT_VAR,
         shell_quote(&script_path.to_string_lossy())
     ));
     text.push_str("# One disjoint shard of the grid per array task; finished runs are skipped, interrupted ones resume.\n");
@@ -188,21 +190,6 @@ pub fn render(args: &Args, binary: &Path, workdir: &Path) -> anyhow::Result<Stri
     );
     text.push_str(&format!("#   {}\n", report_command(binary, &reproduce)));
     Ok(text)
-}
-
-/// Quotes `value` for a POSIX shell (unchanged when it needs no quotes), through the `shlex` crate rather than by
-/// hand. Its output is as correct in every place this module and the resume hint put a word: a command line, `cd`, a
-/// word glued after a closing `"` (`export ...="sbatch ... "WORD`) and `--wrap`'s nested command. It quotes a little
-/// more than a POSIX shell needs (`=` and `,` too), which costs a pair of quotes, never a meaning.
-pub(crate) fn shell_quote(value: &str) -> String {
-    // A NUL byte is the one thing a shell word cannot hold (shlex's only error), and no argument, path or name
-    // reaching here can contain one: the OS passes arguments and paths as C strings. `allow_nul` keeps such a byte
-    // inside the quotes rather than failing, so the quoter has no error left and `unwrap_or` never takes its arm.
-    shlex::Quoter::new()
-        .allow_nul(true)
-        .quote(value)
-        .unwrap_or(std::borrow::Cow::Borrowed(value))
-        .into_owned()
 }
 
 #[cfg(test)]

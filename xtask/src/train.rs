@@ -29,7 +29,7 @@ pub struct Args {
     #[arg(long, help = format!("Algorithm: {}", agents::config::Algo::names()))]
     pub algo: String,
     /// Protocol profile (the help lists `agents`' registry).
-    #[arg(long, default_value = "paper", help = format!("Protocol profile: {}", agents::profile::PROFILES.join(", ")))]
+    #[arg(long, default_value = "paper", help = format!("Protocol profile: {}", agents::profile::names().join(", ")))]
     pub profile: String,
     /// Seed of every random stream of the run.
     #[arg(long, default_value_t = 0)]
@@ -59,18 +59,6 @@ pub struct Args {
     pub progress_every: Duration,
 }
 
-/// Parses `key=value` pairs.
-pub fn parse_sets(sets: &[String]) -> anyhow::Result<Vec<(String, String)>> {
-    sets.iter()
-        .map(|s| {
-            let (k, v) = s.split_once('=').with_context(|| {
-                format!("--set `{s}`: expected KEY=VALUE, e.g. --set cim.sigma=0.5")
-            })?;
-            Ok((k.trim().to_owned(), v.trim().to_owned()))
-        })
-        .collect()
-}
-
 /// Runs the task.
 pub fn run(args: &Args) -> anyhow::Result<()> {
     let algo: Algo = args.algo.parse()?;
@@ -79,7 +67,7 @@ pub fn run(args: &Args) -> anyhow::Result<()> {
         sets.push(("run.budget_unit".to_owned(), "episodes".to_owned()));
         sets.push(("run.budget".to_owned(), n.to_string()));
     }
-    sets.extend(parse_sets(&args.sets)?);
+    sets.extend(crate::cli::parse_sets(&args.sets)?);
     let config = agents::run::resolve_config(
         &args.profile,
         &args.task,
@@ -173,8 +161,9 @@ impl ReachTrace {
 
     /// Refuses a configuration without an output-space CIM penalty (there would be nothing to trace).
     fn create(path: &std::path::Path, config: &agents::config::Config) -> anyhow::Result<Self> {
-        let objective =
-            agents::objective::build(config.algo, &config.clip, &config.kl, &config.cim)?;
+        let objective = config
+            .algo
+            .build_objective(&config.clip, &config.kl, &config.cim)?;
         let traced = objective.outputs_kernel().is_some();
         anyhow::ensure!(
             traced,

@@ -95,7 +95,7 @@ fn train(task: Task, profile: &str, sets: &[(&str, &str)]) -> Rate {
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))
         .collect();
-    let config = agents::run::resolve_config(profile, task.name(), Algo::PpoClip, 0, None, &sets)
+    let config = agents::run::resolve_config(profile, task.name(), Algo::PPO_CLIP, 0, None, &sets)
         .expect("config");
     let dir = std::env::temp_dir().join(format!(
         "agents-bench-{}-{profile}-{task}",

@@ -9,20 +9,22 @@ use std::path::PathBuf;
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum AgentError {
-    /// A profile name that is not one of [`crate::profile::PROFILES`].
-    #[error("unknown profile `{name}`; valid profiles: {}", crate::profile::PROFILES.join(", "))]
+    /// A profile name that is not registered. The caller fills in the registered names, so that this module
+    /// depends on no registry.
+    #[error("unknown profile `{name}`; valid profiles: {valid}")]
     UnknownProfile {
         /// The name given.
         name: String,
+        /// The registered profiles, comma-separated.
+        valid: String,
     },
-    /// An algorithm name that is not one of [`crate::algo::Algo::ALL`].
-    #[error(
-        "unknown algorithm `{name}`; valid algorithms: {}",
-        crate::algo::Algo::names()
-    )]
+    /// An algorithm name that is not registered (filled in as for [`AgentError::UnknownProfile`]).
+    #[error("unknown algorithm `{name}`; valid algorithms: {valid}")]
     UnknownAlgo {
         /// The name given.
         name: String,
+        /// The registered algorithms, comma-separated.
+        valid: String,
     },
     /// A task name `envs` does not know.
     #[error("unknown task `{name}`: {reason}")]

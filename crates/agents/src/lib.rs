@@ -17,7 +17,7 @@
 //!
 //! ```no_run
 //! use agents::{config::Algo, run};
-//! let config = run::resolve_config("modern", "pendulum", Algo::PpoClip, 0, None, &[])?;
+//! let config = run::resolve_config("modern", "pendulum", Algo::PPO_CLIP, 0, None, &[])?;
 //! let summary = run::train(&config, std::path::Path::new("/tmp/run"), |_| {})?;
 //! println!("eval return {:.1} ± {:.1}", summary.eval.mean, summary.eval.std);
 //! # Ok::<(), agents::AgentError>(())

@@ -41,8 +41,44 @@ use crate::config::{
 };
 use crate::error::{AgentError, Result};
 
-/// The profile names, in the order `cargo xtask reproduce` documents them.
-pub const PROFILES: &[&str] = &["paper", "paper-filled", "released", "modern", "quick"];
+/// One protocol profile: its name and the function that builds a run's configuration under it.
+#[derive(Debug)]
+pub struct ProfileSpec {
+    /// The name `--profile` takes and `config.toml` records.
+    pub name: &'static str,
+    /// The configuration for a task, algorithm and seed (not yet overridden or validated).
+    pub build: fn(&str, Algo, u64, TaskFacts) -> Config,
+}
+
+/// Every profile, in the order `cargo xtask reproduce` documents them: the one list [`resolve`], the help texts and
+/// the error messages read.
+pub const PROFILES: &[ProfileSpec] = &[
+    ProfileSpec {
+        name: "paper",
+        build: |task, algo, seed, _| paper(task, algo, seed),
+    },
+    ProfileSpec {
+        name: "paper-filled",
+        build: |task, algo, seed, _| paper_filled(task, algo, seed),
+    },
+    ProfileSpec {
+        name: "released",
+        build: |task, algo, seed, _| released(task, algo, seed),
+    },
+    ProfileSpec {
+        name: "modern",
+        build: modern,
+    },
+    ProfileSpec {
+        name: "quick",
+        build: |task, algo, seed, _| quick(task, algo, seed),
+    },
+];
+
+/// The registered profile names, in [`PROFILES`] order.
+pub fn names() -> Vec<&'static str> {
+    PROFILES.iter().map(|p| p.name).collect()
+}
 
 /// Training episodes of the `quick` profile: all six tasks × five algorithms, one seed, in about ten minutes on a
 /// 2-core machine (measured in docs/REPRODUCTION.md).
@@ -356,14 +392,13 @@ pub fn resolve(
     seed: u64,
     facts: TaskFacts,
 ) -> Result<Config> {
-    match profile {
-        "paper" => Ok(paper(task, algo, seed)),
-        "paper-filled" => Ok(paper_filled(task, algo, seed)),
-        "released" => Ok(released(task, algo, seed)),
-        "modern" => Ok(modern(task, algo, seed, facts)),
-        "quick" => Ok(quick(task, algo, seed)),
-        other => Err(AgentError::UnknownProfile {
-            name: other.to_owned(),
-        }),
-    }
+    let spec =
+        PROFILES
+            .iter()
+            .find(|p| p.name == profile)
+            .ok_or_else(|| AgentError::UnknownProfile {
+                name: profile.to_owned(),
+                valid: names().join(", "),
+            })?;
+    Ok((spec.build)(task, algo, seed, facts))
 }

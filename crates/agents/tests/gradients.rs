@@ -18,7 +18,7 @@
 //! the finite difference never straddles one.
 
 use agents::config::{Algo, CimForm, CimSpace, Config, Init, StdParam};
-use agents::objective::{self, PolicyBatch, PolicyGrads};
+use agents::objective::{PolicyBatch, PolicyGrads};
 use agents::policy::Policy;
 use agents::profile;
 use divergence::diag_row::log_prob;
@@ -103,8 +103,11 @@ fn setup(algo: Algo, std: StdParam, space: CimSpace, form: CimForm, seed: u64) -
 
 /// The loss at the policy's current parameters, and optionally the analytic gradient (network part, log-std part).
 fn loss(s: &Setup, policy: &mut Policy, want_grad: bool) -> (f64, Vec<f64>, Vec<f64>) {
-    let mut obj =
-        objective::build(s.config.algo, &s.config.clip, &s.config.kl, &s.config.cim).unwrap();
+    let mut obj = s
+        .config
+        .algo
+        .build_objective(&s.config.clip, &s.config.kl, &s.config.cim)
+        .unwrap();
     let mut cache = ForwardCache::new();
     let mut mean = vec![0.0; B * N];
     let mut log_std = vec![0.0; B * N];
@@ -164,7 +167,7 @@ fn loss(s: &Setup, policy: &mut Policy, want_grad: bool) -> (f64, Vec<f64>, Vec<
 fn check(algo: Algo, std: StdParam, space: CimSpace, form: CimForm) {
     let label = format!("{algo} std={std} space={space} form={form}");
     let s = setup(algo, std, space, form, 11);
-    if algo == Algo::PpoClip {
+    if algo == Algo::PPO_CLIP {
         // No ratio near a kink (see the module docs).
         let mut mean = vec![0.0; B * N];
         let mut log_std = vec![0.0; B * N];
@@ -243,20 +246,20 @@ const STDS: [StdParam; 3] = [
 #[test]
 fn ppo_clip_gradient_matches_finite_differences() {
     for std in STDS {
-        check(Algo::PpoClip, std, CimSpace::Params, CimForm::Correct);
+        check(Algo::PPO_CLIP, std, CimSpace::Params, CimForm::Correct);
     }
 }
 
 #[test]
 fn ppo_kl_gradient_matches_finite_differences() {
     for std in STDS {
-        check(Algo::PpoKl, std, CimSpace::Params, CimForm::Correct);
+        check(Algo::PPO_KL, std, CimSpace::Params, CimForm::Correct);
     }
 }
 
 #[test]
 fn cim_gradients_match_finite_differences_in_both_spaces() {
-    for algo in [Algo::PpoCim, Algo::PpoCim1, Algo::PpoCim2] {
+    for algo in [Algo::PPO_CIM, Algo::PPO_CIM_1, Algo::PPO_CIM_2] {
         for space in [CimSpace::Params, CimSpace::Outputs] {
             for std in STDS {
                 check(algo, std, space, CimForm::Correct);
@@ -267,7 +270,7 @@ fn cim_gradients_match_finite_differences_in_both_spaces() {
 
 #[test]
 fn as_released_cim_gradients_match_finite_differences() {
-    for algo in [Algo::PpoCim, Algo::PpoCim1, Algo::PpoCim2] {
+    for algo in [Algo::PPO_CIM, Algo::PPO_CIM_1, Algo::PPO_CIM_2] {
         for space in [CimSpace::Params, CimSpace::Outputs] {
             check(algo, StdParam::SoftplusTanh, space, CimForm::AsReleased);
         }
@@ -278,7 +281,7 @@ fn as_released_cim_gradients_match_finite_differences() {
 #[test]
 fn parameter_space_penalty_is_divergence_cim_squared() {
     let s = setup(
-        Algo::PpoCim,
+        Algo::PPO_CIM,
         StdParam::StateIndependent,
         CimSpace::Params,
         CimForm::Correct,
@@ -288,8 +291,11 @@ fn parameter_space_penalty_is_divergence_cim_squared() {
     let theta_old: Vec<f32> = s.old.param_parts().concat();
     let k = divergence::kernel::Gaussian::new(s.config.cim.sigma).unwrap();
     let expected = s.config.cim.alpha * divergence::cim_squared(&k, &theta, &theta_old).unwrap();
-    let mut obj =
-        objective::build(s.config.algo, &s.config.clip, &s.config.kl, &s.config.cim).unwrap();
+    let mut obj = s
+        .config
+        .algo
+        .build_objective(&s.config.clip, &s.config.kl, &s.config.cim)
+        .unwrap();
     let mut mean = vec![0.0; B * N];
     let mut log_std = vec![0.0; B * N];
     s.policy

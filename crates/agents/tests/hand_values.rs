@@ -258,7 +258,7 @@ const T: usize = 24;
 
 /// A PPO-KL agent on a small network and one fixed rollout.
 fn kl_agent(d_targ: f64, rule: BetaRule) -> (Agent, Rollout, ChaCha8Rng) {
-    let mut config = profile::paper("pendulum", Algo::PpoKl, 0);
+    let mut config = profile::paper("pendulum", Algo::PPO_KL, 0);
     config.policy.hidden = vec![8];
     config.critic.hidden = vec![8];
     config.optim.actor_lr = 3e-2; // large steps, so the two KL directions differ clearly
@@ -509,7 +509,7 @@ fn critic_loss_gradient_through_a_tanh_output_critic_matches_finite_differences(
         (true, ValueLoss::Mse),
         (false, ValueLoss::Mse),
     ] {
-        let mut config = profile::released("hopper", Algo::PpoCim, 0).critic;
+        let mut config = profile::released("hopper", Algo::PPO_CIM, 0).critic;
         config.hidden = vec![6];
         config.tanh_output = tanh_output;
         config.loss = loss;

@@ -69,12 +69,12 @@ fn paper_filled_differs_from_paper_only_in_the_documented_silent_points() {
 
 #[test]
 fn paper_filled_is_a_registered_profile() {
-    assert!(profile::PROFILES.contains(&"paper-filled"));
+    assert!(profile::names().contains(&"paper-filled"));
     let facts = profile::TaskFacts {
         max_episode_steps: 1000,
         n_actions: 3,
     };
-    let config = profile::resolve("paper-filled", "hopper", Algo::PpoClip, 0, facts).unwrap();
-    assert_eq!(config, profile::paper_filled("hopper", Algo::PpoClip, 0));
+    let config = profile::resolve("paper-filled", "hopper", Algo::PPO_CLIP, 0, facts).unwrap();
+    assert_eq!(config, profile::paper_filled("hopper", Algo::PPO_CLIP, 0));
     config.validate().unwrap();
 }

@@ -9,11 +9,11 @@ use agents::config::{
 use agents::profile::{self, TaskFacts};
 
 const ALGOS: [Algo; 5] = [
-    Algo::PpoClip,
-    Algo::PpoKl,
-    Algo::PpoCim,
-    Algo::PpoCim1,
-    Algo::PpoCim2,
+    Algo::PPO_CLIP,
+    Algo::PPO_KL,
+    Algo::PPO_CIM,
+    Algo::PPO_CIM_1,
+    Algo::PPO_CIM_2,
 ];
 
 #[test]

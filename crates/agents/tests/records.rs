@@ -35,7 +35,7 @@ fn the_table3_mode_is_unchanged_and_the_other_mode_is_added() {
     let det = tmp("det");
     let cfg = config(
         "paper",
-        Algo::PpoKl,
+        Algo::PPO_KL,
         &[("run.budget", "30"), ("eval.episodes", "5")],
     );
     run::train(&cfg, &det, |_| {}).unwrap();
@@ -67,7 +67,7 @@ fn the_table3_mode_is_unchanged_and_the_other_mode_is_added() {
     let sto = tmp("sto");
     let cfg = config(
         "modern",
-        Algo::PpoClip,
+        Algo::PPO_CLIP,
         &[
             ("run.budget", "4000"),
             ("eval.episodes", "5"),
@@ -97,7 +97,7 @@ fn a_record_round_trips_and_matches_its_raw_folder() {
     let dir = tmp("record");
     let cfg = config(
         "paper",
-        Algo::PpoCim2,
+        Algo::PPO_CIM_2,
         &[("run.budget", "450"), ("eval.episodes", "3")],
     );
     run::train(&cfg, &dir, |_| {}).unwrap();
@@ -181,7 +181,7 @@ fn episode_terms_break_down_both_modes_without_changing_them() {
     let dir = tmp("terms");
     let cfg = config(
         "paper",
-        Algo::PpoClip,
+        Algo::PPO_CLIP,
         &[("run.budget", "20"), ("eval.episodes", "4")],
     );
     run::train(&cfg, &dir, |_| {}).unwrap();

@@ -1,5 +1,5 @@
 //! Every registered name has all of its parts: a new algorithm, profile or task that lacks one fails here, not
-//! silently in a grid. The registries are `agents::config::Algo::ALL` (with `Algo::TABLE3_ORDER`),
+//! silently in a grid. The registries are `agents::objective::VARIANTS` (read as `agents::config::Algo::ALL`),
 //! `agents::profile::PROFILES` and `envs::Task::ALL`; xtask, the CLI help and the error messages read them.
 //! Resolving every profile × task × algorithm takes well under a second in release mode.
 
@@ -11,24 +11,25 @@ fn every_algorithm_has_a_name_a_table_row_and_an_objective_under_every_profile_a
     for &algo in Algo::ALL {
         assert_eq!(algo.as_str().parse::<Algo>().unwrap(), algo);
         assert_eq!(
-            Algo::TABLE3_ORDER.iter().filter(|&&a| a == algo).count(),
+            Algo::ALL.iter().filter(|&&a| a == algo).count(),
             1,
-            "{algo} must have exactly one row in Algo::TABLE3_ORDER"
+            "{algo} must be registered once"
         );
     }
-    assert_eq!(Algo::TABLE3_ORDER.len(), Algo::ALL.len());
     assert_eq!(
-        Algo::TABLE3_ORDER[0],
-        Algo::PpoKl,
+        Algo::ALL[0],
+        Algo::PPO_KL,
         "the paper's Table 3 starts with PPO-KL"
     );
-    for profile in agents::profile::PROFILES {
+    for profile in agents::profile::names() {
         for task in Task::ALL {
             for &algo in Algo::ALL {
                 let config = agents::run::resolve_config(profile, task.name(), algo, 0, None, &[])
                     .unwrap_or_else(|e| panic!("{profile}/{}/{algo}: {e}", task.name()));
                 assert_eq!((config.task.as_str(), config.algo), (task.name(), algo));
-                agents::objective::build(config.algo, &config.clip, &config.kl, &config.cim)
+                config
+                    .algo
+                    .build_objective(&config.clip, &config.kl, &config.cim)
                     .unwrap_or_else(|e| {
                         panic!("{profile}/{}/{algo}: no objective: {e}", task.name())
                     });
@@ -52,10 +53,10 @@ fn every_task_has_a_spec_under_its_own_name() {
 /// `paper-filled` (this test failed).
 #[test]
 fn unknown_names_are_answered_with_every_registered_name() {
-    let profile = agents::run::resolve_config("papr", "pendulum", Algo::PpoClip, 0, None, &[])
+    let profile = agents::run::resolve_config("papr", "pendulum", Algo::PPO_CLIP, 0, None, &[])
         .unwrap_err()
         .to_string();
-    for name in agents::profile::PROFILES {
+    for name in agents::profile::names() {
         assert!(profile.contains(name), "{profile} lacks {name}");
     }
     let algo = "ppo-foo".parse::<Algo>().unwrap_err().to_string();
@@ -68,9 +69,9 @@ fn unknown_names_are_answered_with_every_registered_name() {
 /// for every registered algorithm, before anything is written (it was an index panic in `add_surrogate`).
 #[test]
 fn every_objective_refuses_gradient_buffers_of_the_wrong_length() {
-    use agents::objective::{self, PolicyBatch, PolicyGrads};
+    use agents::objective::{PolicyBatch, PolicyGrads};
     let config =
-        agents::run::resolve_config("paper", "pendulum", Algo::PpoClip, 0, None, &[]).unwrap();
+        agents::run::resolve_config("paper", "pendulum", Algo::PPO_CLIP, 0, None, &[]).unwrap();
     let (params, params_old) = ([0.5f32, -0.25], [0.5f32, -0.5]);
     let batch = PolicyBatch {
         n_actions: 1,
@@ -85,7 +86,9 @@ fn every_objective_refuses_gradient_buffers_of_the_wrong_length() {
         params_old: [&params_old, &[]],
     };
     for &algo in Algo::ALL {
-        let mut objective = objective::build(algo, &config.clip, &config.kl, &config.cim).unwrap();
+        let mut objective = algo
+            .build_objective(&config.clip, &config.kl, &config.cim)
+            .unwrap();
         // The buffers of the right lengths, one of them cut to one element (`None`: none cut); what the call gave,
         // and whether anything was written.
         let mut call = |short: Option<usize>| {

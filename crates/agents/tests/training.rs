@@ -67,7 +67,7 @@ fn ppo_clip_modern_learns_pendulum() {
     let dir = tmp("learn-clip");
     let cfg = config(
         "modern",
-        Algo::PpoClip,
+        Algo::PPO_CLIP,
         &[("run.budget", "100000"), ("eval.episodes", "20")],
     );
     let summary = run::train(&cfg, &dir, |_| {}).unwrap();
@@ -106,7 +106,12 @@ fn assert_metrics_finite(dir: &Path, label: &str) {
 /// Every other variant trains without NaNs and improves under the modern profile (60 k steps).
 #[test]
 fn every_variant_trains_and_improves() {
-    for algo in [Algo::PpoKl, Algo::PpoCim, Algo::PpoCim1, Algo::PpoCim2] {
+    for algo in [
+        Algo::PPO_KL,
+        Algo::PPO_CIM,
+        Algo::PPO_CIM_1,
+        Algo::PPO_CIM_2,
+    ] {
         let dir = tmp(&format!("improve-{algo}"));
         let cfg = config(
             "modern",
@@ -163,7 +168,7 @@ fn same_seed_gives_identical_files() {
         ("update.batch_size", "512"),
         ("eval.episodes", "3"),
     ];
-    let cfg = config("modern", Algo::PpoKl, &sets);
+    let cfg = config("modern", Algo::PPO_KL, &sets);
     let (a, b) = (tmp("det-a"), tmp("det-b"));
     run::train(&cfg, &a, |_| {}).unwrap();
     run::train(&cfg, &b, |_| {}).unwrap();
@@ -347,8 +352,8 @@ fn column(lines: &[String], name: &str) -> Vec<String> {
 #[test]
 fn runs_at_extreme_states_resume_exactly() {
     // The bounds are opt-in: no profile records them, so no existing run's config.toml changed.
-    for profile in agents::profile::PROFILES {
-        let text = config(profile, Algo::PpoKl, &[]).to_toml_string();
+    for profile in agents::profile::names() {
+        let text = config(profile, Algo::PPO_KL, &[]).to_toml_string();
         assert!(
             !text.contains("beta_min") && !text.contains("beta_max"),
             "{profile}"
@@ -359,7 +364,7 @@ fn runs_at_extreme_states_resume_exactly() {
         for profile in ["paper", "modern"] {
             let mut sets = short_run(profile);
             sets.extend(underflow);
-            let metrics = resume_equals_uninterrupted_on(task, profile, Algo::PpoKl, &sets, 3);
+            let metrics = resume_equals_uninterrupted_on(task, profile, Algo::PPO_KL, &sets, 3);
             let beta: Vec<f64> = column(&metrics, "beta")
                 .iter()
                 .map(|b| b.parse().unwrap())
@@ -373,7 +378,7 @@ fn runs_at_extreme_states_resume_exactly() {
         // RLlib-style bounds hold β at its floor instead.
         let mut sets = short_run("paper");
         sets.extend([("kl.beta_min", "0.25"), ("kl.d_targ", "1e6")]);
-        let metrics = resume_equals_uninterrupted_on(task, "paper", Algo::PpoKl, &sets, 3);
+        let metrics = resume_equals_uninterrupted_on(task, "paper", Algo::PPO_KL, &sets, 3);
         assert_eq!(
             column(&metrics, "beta")[2..],
             ["0.25"; 4],
@@ -388,7 +393,7 @@ fn runs_at_extreme_states_resume_exactly() {
         for &algo in Algo::ALL {
             resume_equals_uninterrupted_on("pendulum", profile, algo, &sets, 3);
         }
-        let cfg = config_on("pendulum", profile, Algo::PpoClip, &sets);
+        let cfg = config_on("pendulum", profile, Algo::PPO_CLIP, &sets);
         let dir = tmp(&format!("sigma-{profile}"));
         run::train(&cfg, &dir, |_| {}).unwrap();
         let policy = run::load_policy(&dir).unwrap();
@@ -432,7 +437,7 @@ fn resume_mid_episode_equals_uninterrupted_modern() {
         ("run.checkpoint_every", "2"),
         ("eval.episodes", "2"),
     ];
-    resume_equals_uninterrupted("modern", Algo::PpoKl, &sets, 3);
+    resume_equals_uninterrupted("modern", Algo::PPO_KL, &sets, 3);
 }
 
 #[test]
@@ -442,13 +447,13 @@ fn resume_at_episode_boundary_equals_uninterrupted_paper() {
         ("run.checkpoint_every", "4"),
         ("eval.episodes", "2"),
     ];
-    resume_equals_uninterrupted("paper", Algo::PpoCim, &sets, 5);
-    resume_equals_uninterrupted("paper", Algo::PpoKl, &sets, 5);
+    resume_equals_uninterrupted("paper", Algo::PPO_CIM, &sets, 5);
+    resume_equals_uninterrupted("paper", Algo::PPO_KL, &sets, 5);
 }
 
 #[test]
 fn bad_names_keys_and_values_are_typed_errors() {
-    let e = run::resolve_config("paper", "cartpole", Algo::PpoClip, 0, None, &[]).unwrap_err();
+    let e = run::resolve_config("paper", "cartpole", Algo::PPO_CLIP, 0, None, &[]).unwrap_err();
     assert!(
         matches!(&e, AgentError::UnknownTask { name, .. } if name == "cartpole"),
         "{e}"
@@ -459,12 +464,12 @@ fn bad_names_keys_and_values_are_typed_errors() {
     );
     let e = "ppo-foo".parse::<Algo>().unwrap_err();
     assert!(
-        matches!(&e, AgentError::UnknownAlgo { name } if name == "ppo-foo"),
+        matches!(&e, AgentError::UnknownAlgo { name, .. } if name == "ppo-foo"),
         "{e}"
     );
-    let e = run::resolve_config("fancy", "pendulum", Algo::PpoClip, 0, None, &[]).unwrap_err();
+    let e = run::resolve_config("fancy", "pendulum", Algo::PPO_CLIP, 0, None, &[]).unwrap_err();
     assert!(
-        matches!(&e, AgentError::UnknownProfile { name } if name == "fancy"),
+        matches!(&e, AgentError::UnknownProfile { name, .. } if name == "fancy"),
         "{e}"
     );
 
@@ -472,7 +477,7 @@ fn bad_names_keys_and_values_are_typed_errors() {
         run::resolve_config(
             "paper",
             "pendulum",
-            Algo::PpoCim,
+            Algo::PPO_CIM,
             0,
             None,
             &[(k.to_owned(), v.to_owned())],
@@ -514,7 +519,7 @@ fn bad_names_keys_and_values_are_typed_errors() {
     let path = dir.join("over.toml");
     std::fs::write(&path, "[cim]\nsigma = 0.5\nwidth = 2\n").unwrap();
     let e =
-        run::resolve_config("paper", "pendulum", Algo::PpoCim, 0, Some(&path), &[]).unwrap_err();
+        run::resolve_config("paper", "pendulum", Algo::PPO_CIM, 0, Some(&path), &[]).unwrap_err();
     assert!(matches!(&e, AgentError::UnknownKey { .. }), "{e}");
     assert!(
         e.to_string().contains("over.toml") && e.to_string().contains("width"),
@@ -527,7 +532,7 @@ fn bad_names_keys_and_values_are_typed_errors() {
 fn a_folder_of_another_config_is_refused() {
     let base = config(
         "paper",
-        Algo::PpoClip,
+        Algo::PPO_CLIP,
         &[("run.budget", "2"), ("eval.episodes", "1")],
     );
     let dir = tmp("mismatch");
@@ -624,7 +629,7 @@ fn faulty(
 fn nan_reward_or_observation_is_an_error_naming_the_step() {
     let cfg = config(
         "paper",
-        Algo::PpoClip,
+        Algo::PPO_CLIP,
         &[("run.budget", "5"), ("eval.episodes", "1")],
     );
     let dir = tmp("nan-reward");
@@ -648,7 +653,7 @@ fn a_nan_loss_stops_the_run_and_keeps_the_last_good_checkpoint() {
     // Rewards of 1e300 from the 5th episode on overflow the losses and gradients.
     let cfg = config(
         "paper",
-        Algo::PpoClip,
+        Algo::PPO_CLIP,
         &[
             ("run.budget", "10"),
             ("run.checkpoint_every", "2"),
@@ -679,7 +684,7 @@ fn a_nan_loss_stops_the_run_and_keeps_the_last_good_checkpoint() {
 fn a_folder_being_trained_has_one_owner() {
     let cfg = config(
         "paper",
-        Algo::PpoClip,
+        Algo::PPO_CLIP,
         &[
             ("run.budget", "4"),
             ("run.checkpoint_every", "1"),
@@ -721,7 +726,7 @@ fn contradicting_overrides_and_huge_sizes_are_errors() {
             .iter()
             .map(|(k, v)| (k.to_string(), v.to_string()))
             .collect();
-        run::resolve_config("paper", "pendulum", Algo::PpoKl, 0, file, &sets)
+        run::resolve_config("paper", "pendulum", Algo::PPO_KL, 0, file, &sets)
     };
     for (key, value, flag) in [
         ("task", "hopper", "--task"),

@@ -29,6 +29,7 @@
 
 mod env;
 mod error;
+mod make;
 mod pendulum;
 pub mod pool;
 mod rng;
@@ -40,7 +41,8 @@ pub mod mujoco;
 
 pub use env::{Env, Extras, Instability, MAX_EXTRAS, RewardTerms, Step, StepInfo, TimeLimit};
 pub use error::EnvError;
+pub use make::{make, make_raw, make_with_limit};
 pub use pendulum::Pendulum;
 pub use rng::{DEFAULT_SEED, EnvRng};
 pub use space::BoxSpace;
-pub use task::{Task, TaskSpec, make, make_raw, make_with_limit};
+pub use task::{Task, TaskSpec};

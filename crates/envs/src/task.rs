@@ -5,7 +5,7 @@ use std::str::FromStr;
 
 use serde::{Deserialize, Serialize};
 
-use crate::{Env, EnvError, Pendulum, TimeLimit};
+use crate::{EnvError, Pendulum};
 
 /// The registered tasks. Names are lowercase (`"hopper"`, `"walker2d"`, `"halfcheetah"`, ...): Gymnasium's id without
 /// its version, lowercased, with no separators.
@@ -106,17 +106,17 @@ impl Task {
         selected
     }
 
-    /// The MuJoCo version this task runs on, read from the linked library (`2.2.2` with Debian's libmujoco-dev),
-    /// `none` for the pure-Rust Pendulum, and `unavailable` for a MuJoCo task in a build without the `mujoco`
-    /// feature. Recorded with every result so a table row can be traced to its simulator.
+    /// The MuJoCo version this task runs on: `none` for the pure-Rust Pendulum, and `unavailable` for a MuJoCo task
+    /// in this build, which has no `mujoco` feature. With the feature, the `mujoco` module defines this method
+    /// instead and reads the linked library (`2.2.2` with Debian's libmujoco-dev), so that this module does not
+    /// depend on the simulator's. Recorded with every result so a table row can be traced to its simulator.
+    #[cfg(not(feature = "mujoco"))]
     pub fn mujoco_version(self) -> String {
-        if !self.spec().needs_mujoco {
-            return "none".to_owned();
+        if self.spec().needs_mujoco {
+            "unavailable".to_owned()
+        } else {
+            "none".to_owned()
         }
-        #[cfg(feature = "mujoco")]
-        return crate::mujoco::version();
-        #[cfg(not(feature = "mujoco"))]
-        return "unavailable".to_owned();
     }
 
     /// The task's facts.
@@ -224,36 +224,5 @@ impl FromStr for Task {
                 name: name.to_string(),
                 valid: Task::ALL.map(Task::name).join(", "),
             })
-    }
-}
-
-/// Creates `task` as `gym.make` does: the bare task inside a [`TimeLimit`] of
-/// Gymnasium's `max_episode_steps`. Reset it before stepping.
-pub fn make(task: Task) -> Result<Box<dyn Env + Send>, EnvError> {
-    make_with_limit(task, task.spec().max_episode_steps)
-}
-
-/// Creates `task` inside a [`TimeLimit`] of `max_episode_steps` (e.g. the
-/// paper's 120 or the released code's 100).
-pub fn make_with_limit(
-    task: Task,
-    max_episode_steps: usize,
-) -> Result<Box<dyn Env + Send>, EnvError> {
-    Ok(Box::new(TimeLimit::new(
-        make_raw(task)?,
-        max_episode_steps,
-    )?))
-}
-
-/// Creates the bare task (Gymnasium's `env.unwrapped`): never truncates.
-pub fn make_raw(task: Task) -> Result<Box<dyn Env + Send>, EnvError> {
-    match task {
-        Task::Pendulum => Ok(Box::new(Pendulum::new())),
-        #[cfg(feature = "mujoco")]
-        _ => Ok(Box::new(crate::mujoco::MujocoEnv::new(task)?)),
-        #[cfg(not(feature = "mujoco"))]
-        _ => Err(EnvError::MujocoDisabled {
-            task: task.name().to_string(),
-        }),
     }
 }

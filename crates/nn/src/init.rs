@@ -4,7 +4,7 @@ use rand::Rng;
 use rand_distr::{Distribution, StandardNormal, Uniform};
 use serde::{Deserialize, Serialize};
 
-use crate::{Mlp, NnError};
+use crate::NnError;
 
 /// How weight matrices are drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
@@ -146,7 +146,7 @@ impl Init {
     }
 
     /// Gain used for layer `layer` of a network with `n_layers` layers, head `head` (output layer only).
-    fn gain(&self, layer: usize, n_layers: usize, head: Option<usize>) -> f32 {
+    pub(crate) fn gain(&self, layer: usize, n_layers: usize, head: Option<usize>) -> f32 {
         if let Some(h) = head
             && let Some(&(_, g)) = self.head_gains.iter().find(|(i, _)| *i == h)
         {
@@ -162,9 +162,9 @@ impl Init {
         }
     }
 
-    /// Writes fresh weights (and zero biases) into `net`. Draw order: layers from the input side, heads in order,
-    /// so the same seed always gives the same parameters.
-    pub(crate) fn apply(&self, net: &mut Mlp, rng: &mut impl Rng) -> Result<(), NnError> {
+    /// Checks the gains and that every per-layer and per-head gain names a layer or head of a network with
+    /// `n_layers` layers and `n_heads` heads: the checks before [`crate::Mlp::initialize`] draws.
+    pub(crate) fn check_for(&self, n_layers: usize, n_heads: usize) -> Result<(), NnError> {
         // An `Init` read from a file bypasses the constructors' checks.
         check_gain("init.hidden_gain", self.hidden_gain)?;
         check_gain("init.output_gain", self.output_gain)?;
@@ -174,8 +174,6 @@ impl Init {
         for &(_, g) in &self.head_gains {
             check_gain("init.head_gain", g)?;
         }
-        let n_layers = net.layers().len();
-        let n_heads = net.n_heads();
         if let Some(&(l, _)) = self.layer_gains.iter().find(|(l, _)| *l >= n_layers) {
             return Err(NnError::IndexOutOfRange {
                 what: "layer",
@@ -190,26 +188,11 @@ impl Init {
                 count: n_heads,
             });
         }
-        let layers = net.layers().to_vec();
-        let heads: Vec<_> = (0..n_heads).filter_map(|h| net.head_range(h)).collect();
-        let params = net.params_mut();
-        for (l, layer) in layers.iter().enumerate() {
-            let weights = &mut params[layer.weights()];
-            if l + 1 < n_layers {
-                self.fill_block(weights, layer.n_in(), self.gain(l, n_layers, None), rng);
-            } else {
-                for (h, rows) in heads.iter().enumerate() {
-                    let block = &mut weights[rows.start * layer.n_in()..rows.end * layer.n_in()];
-                    self.fill_block(block, layer.n_in(), self.gain(l, n_layers, Some(h)), rng);
-                }
-            }
-            params[layer.bias()].fill(0.0);
-        }
         Ok(())
     }
 
     /// Fills a row-major `rows × n_in` block.
-    fn fill_block(&self, block: &mut [f32], n_in: usize, gain: f32, rng: &mut impl Rng) {
+    pub(crate) fn fill_block(&self, block: &mut [f32], n_in: usize, gain: f32, rng: &mut impl Rng) {
         let n_out = block.len() / n_in;
         match self.scheme {
             InitScheme::Orthogonal => orthogonal(block, n_out, n_in, gain, rng),

@@ -211,8 +211,28 @@ impl Mlp {
     }
 
     /// Re-initialises every parameter with `init` (biases to zero); gradients are zeroed.
+    ///
+    /// Draw order: layers from the input side, heads in order, so the same seed always gives the same parameters.
+    /// The drawing is here rather than in `init`, which knows the schemes but not the network's layout.
     pub fn initialize(&mut self, init: &Init, rng: &mut impl Rng) -> Result<(), NnError> {
-        init.apply(self, rng)?;
+        let n_layers = self.layers().len();
+        let n_heads = self.n_heads();
+        init.check_for(n_layers, n_heads)?;
+        let layers = self.layers().to_vec();
+        let heads: Vec<_> = (0..n_heads).filter_map(|h| self.head_range(h)).collect();
+        let params = self.params_mut();
+        for (l, layer) in layers.iter().enumerate() {
+            let weights = &mut params[layer.weights()];
+            if l + 1 < n_layers {
+                init.fill_block(weights, layer.n_in(), init.gain(l, n_layers, None), rng);
+            } else {
+                for (h, rows) in heads.iter().enumerate() {
+                    let block = &mut weights[rows.start * layer.n_in()..rows.end * layer.n_in()];
+                    init.fill_block(block, layer.n_in(), init.gain(l, n_layers, Some(h)), rng);
+                }
+            }
+            params[layer.bias()].fill(0.0);
+        }
         self.grads.fill(0.0);
         self.touch();
         Ok(())

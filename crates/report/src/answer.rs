@@ -35,10 +35,15 @@ use stats::{self, Bootstrap, Interval, performance_profile, probability_of_impro
 
 /// The baselines, as `reproduce` names their folders.
 pub use crate::BASELINES;
-/// The CIM variants compared against each reference.
-pub const CIM_ALGOS: [&str; 3] = ["ppo-cim", "ppo-cim-1", "ppo-cim-2"];
-/// The references of the probability of improvement.
-pub const REFERENCES: [&str; 2] = ["ppo-kl", "ppo-clip"];
+/// The CIM variants compared against each reference: the registered variants of the CIM family.
+pub const CIM_ALGOS: [&str; crate::variants::count(CIM_FAMILY)] =
+    crate::variants::names(CIM_FAMILY);
+const CIM_FAMILY: &[crate::variants::Family] = &[crate::variants::Family::Cim];
+/// The references of the probability of improvement: the registered KL and clip variants.
+pub const REFERENCES: [&str; crate::variants::count(REFERENCE_FAMILIES)] =
+    crate::variants::names(REFERENCE_FAMILIES);
+const REFERENCE_FAMILIES: &[crate::variants::Family] =
+    &[crate::variants::Family::Kl, crate::variants::Family::Clip];
 
 /// A task's normaliser, or why it has none.
 #[derive(Debug, Clone, PartialEq)]

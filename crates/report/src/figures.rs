@@ -237,14 +237,14 @@ fn interpolate(stops: &[(u8, u8, u8)], t: f64) -> RGBColor {
     RGBColor(mix(a.0, b.0), mix(a.1, b.1), mix(a.2, b.2))
 }
 
-/// A fixed colour per algorithm, so every figure uses the same one.
+/// A fixed colour per algorithm, so every figure uses the same one: a registered variant's ([`crate::variants`]),
+/// the baselines', or one derived from the name.
 pub fn algo_colour(algo: &str) -> RGBColor {
+    if let Some(style) = crate::variants::style(algo) {
+        let (r, g, b) = style.colour;
+        return RGBColor(r, g, b);
+    }
     match algo {
-        "ppo-kl" => RGBColor(214, 39, 40),
-        "ppo-clip" => RGBColor(31, 119, 180),
-        "ppo-cim" => RGBColor(44, 160, 44),
-        "ppo-cim-1" => RGBColor(255, 127, 14),
-        "ppo-cim-2" => RGBColor(148, 103, 189),
         "random" => RGBColor(127, 127, 127),
         "zero" => RGBColor(0, 0, 0),
         other => {

@@ -36,6 +36,7 @@ pub mod load;
 pub mod paper;
 pub mod significance;
 pub mod table;
+pub mod variants;
 pub mod verdicts;
 
 use std::collections::{BTreeMap, BTreeSet};

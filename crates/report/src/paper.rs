@@ -4,8 +4,9 @@
 //! and test them against these numbers and the runs.
 //!
 //! The names are the run-folder names the workspace's registries give them (`envs::Task::MUJOCO`,
-//! `agents::config::Algo::TABLE3_ORDER`); the report does not link those crates for two lists, so xtask, which has
-//! both, checks in a test that they agree.
+//! `agents::objective::VARIANTS`); the report does not link those crates, so xtask, which has both, checks in a test
+//! that the paper's names are registered. The published numbers are keyed by (task, algorithm) name: a task or
+//! variant the paper does not print has no published value, and tables show "—".
 
 /// The six MuJoCo tasks in the paper's order (its Table 1), as run-folder names.
 pub const PAPER_TASKS: [&str; 6] = [
@@ -30,61 +31,47 @@ pub struct Published {
     pub std: f64,
 }
 
-/// Table 3 of the paper, rows in [`PAPER_ALGOS`] order, columns in [`PAPER_TASKS`] order.
-const TABLE3: [[(f64, f64); 6]; 5] = [
-    // PPO-KL
-    [
-        (27.034, 2.61),
-        (-60.207, 14.090),
-        (206.228, 40.614),
-        (107.219, 49.738),
-        (-148.112, 125.83),
-        (122.136, 43.206),
-    ],
-    // PPO-Clip
-    [
-        (29.025, 1.32),
-        (-24.666, 10.393),
-        (251.151, 41.175),
-        (146.158, 42.481),
-        (-58.461, 63.174),
-        (286.530, 81.952),
-    ],
-    // PPO-CIM
-    [
-        (29.211, 1.481),
-        (-25.158, 3.001),
-        (247.751, 37.251),
-        (153.859, 41.503),
-        (-51.209, 62.462),
-        (268.835, 88.089),
-    ],
-    // PPO-CIM-1
-    [
-        (30.538, 1.608),
-        (-22.448, 4.086),
-        (259.584, 34.118),
-        (153.525, 38.799),
-        (-57.490, 54.272),
-        (261.760, 89.193),
-    ],
-    // PPO-CIM-2
-    [
-        (29.978, 2.031),
-        (-21.945, 2.657),
-        (266.117, 37.856),
-        (159.984, 35.778),
-        (-54.596, 36.641),
-        (260.723, 81.622),
-    ],
+/// Table 3 of the paper: (task, algorithm, mean, std) as printed, keyed by name, so that a task or algorithm the
+/// paper does not print simply has no published value.
+const TABLE3: [(&str, &str, f64, f64); 30] = [
+    ("swimmer", "ppo-kl", 27.034, 2.61),
+    ("reacher", "ppo-kl", -60.207, 14.090),
+    ("hopper", "ppo-kl", 206.228, 40.614),
+    ("walker2d", "ppo-kl", 107.219, 49.738),
+    ("ant", "ppo-kl", -148.112, 125.83),
+    ("humanoid", "ppo-kl", 122.136, 43.206),
+    ("swimmer", "ppo-clip", 29.025, 1.32),
+    ("reacher", "ppo-clip", -24.666, 10.393),
+    ("hopper", "ppo-clip", 251.151, 41.175),
+    ("walker2d", "ppo-clip", 146.158, 42.481),
+    ("ant", "ppo-clip", -58.461, 63.174),
+    ("humanoid", "ppo-clip", 286.530, 81.952),
+    ("swimmer", "ppo-cim", 29.211, 1.481),
+    ("reacher", "ppo-cim", -25.158, 3.001),
+    ("hopper", "ppo-cim", 247.751, 37.251),
+    ("walker2d", "ppo-cim", 153.859, 41.503),
+    ("ant", "ppo-cim", -51.209, 62.462),
+    ("humanoid", "ppo-cim", 268.835, 88.089),
+    ("swimmer", "ppo-cim-1", 30.538, 1.608),
+    ("reacher", "ppo-cim-1", -22.448, 4.086),
+    ("hopper", "ppo-cim-1", 259.584, 34.118),
+    ("walker2d", "ppo-cim-1", 153.525, 38.799),
+    ("ant", "ppo-cim-1", -57.490, 54.272),
+    ("humanoid", "ppo-cim-1", 261.760, 89.193),
+    ("swimmer", "ppo-cim-2", 29.978, 2.031),
+    ("reacher", "ppo-cim-2", -21.945, 2.657),
+    ("hopper", "ppo-cim-2", 266.117, 37.856),
+    ("walker2d", "ppo-cim-2", 159.984, 35.778),
+    ("ant", "ppo-cim-2", -54.596, 36.641),
+    ("humanoid", "ppo-cim-2", 260.723, 81.622),
 ];
 
 /// The paper's Table 3 value for `(task, algo)`, if it prints one.
 pub fn table3(task: &str, algo: &str) -> Option<Published> {
-    let row = PAPER_ALGOS.iter().position(|a| *a == algo)?;
-    let column = PAPER_TASKS.iter().position(|t| *t == task)?;
-    let (mean, std) = TABLE3[row][column];
-    Some(Published { mean, std })
+    TABLE3
+        .iter()
+        .find(|(t, a, _, _)| *t == task && *a == algo)
+        .map(|&(_, _, mean, std)| Published { mean, std })
 }
 
 /// True action counts of the Gymnasium tasks (errata §6): 2, 2, 3, 6, 8, 17.
@@ -126,14 +113,13 @@ pub fn task_label(task: &str) -> String {
     }
 }
 
-/// Display name of an algorithm as the paper writes it.
+/// Display name of an algorithm: a registered variant's label ([`crate::variants`]), as the paper writes the five it
+/// prints; the baselines'; otherwise the name itself.
 pub fn algo_label(algo: &str) -> String {
+    if let Some(style) = crate::variants::style(algo) {
+        return style.label.into();
+    }
     match algo {
-        "ppo-kl" => "PPO-KL".into(),
-        "ppo-clip" => "PPO-Clip".into(),
-        "ppo-cim" => "PPO-CIM".into(),
-        "ppo-cim-1" => "PPO-CIM-1".into(),
-        "ppo-cim-2" => "PPO-CIM-2".into(),
         "random" => "random (baseline)".into(),
         "zero" => "zero action (baseline)".into(),
         other => other.into(),

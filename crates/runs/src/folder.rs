@@ -20,25 +20,7 @@ use crate::atomic::write_atomic;
 use crate::error::{Error, Result};
 use crate::key::{RunKey, profile_label};
 
-/// The file names of the run-folder contract.
-pub mod files {
-    /// Resolved configuration.
-    pub const CONFIG: &str = "config.toml";
-    /// Run facts and counters.
-    pub const RUN: &str = "run.json";
-    /// One row per update.
-    pub const METRICS: &str = "metrics.csv";
-    /// One row per training episode.
-    pub const EPISODES: &str = "episodes.csv";
-    /// Evaluation, written last.
-    pub const EVAL: &str = "eval.json";
-    /// Resumable state (`nn`'s checkpoint container; its payload is `agents`' business).
-    pub const CHECKPOINT: &str = "checkpoint.bin";
-    /// The owner's lock (see [`crate::lock`]).
-    pub const LOCK: &str = crate::lock::LOCK_FILE;
-    /// The compact record (see [`crate::record`]), derived from the files above.
-    pub const RECORD: &str = crate::record::RECORD_FILE;
-}
+pub use crate::files;
 
 /// The header of `metrics.csv`, in contract order.
 pub const METRICS_HEADER: &str = "update,episodes,env_steps,mean_train_return,surrogate,kl_old_new,kl_new_old,\

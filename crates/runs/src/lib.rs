@@ -52,6 +52,7 @@
 
 pub mod atomic;
 mod error;
+pub mod files;
 pub mod folder;
 pub mod key;
 pub mod lock;
@@ -62,7 +63,7 @@ pub use atomic::write_atomic;
 pub use error::{Error, Result};
 pub use folder::{
     CsvAppender, EPISODES_HEADER, EpisodeRow, EvalResult, METRICS_HEADER, MetricsRow, RunInfo,
-    SATURATION_TOLERANCE, files, machine_description, mode_name, read_json, saturation_tolerances,
+    SATURATION_TOLERANCE, machine_description, mode_name, read_json, saturation_tolerances,
     truncate_csv, write_json,
 };
 pub use key::RunKey;

@@ -13,7 +13,7 @@ use std::path::{Path, PathBuf};
 use crate::error::{Error, Result};
 
 /// The lock file's name inside a run folder.
-pub const LOCK_FILE: &str = "run.lock";
+pub const LOCK_FILE: &str = crate::files::LOCK;
 
 /// An exclusive hold on a run folder; released when dropped (or when the process ends, however it ends).
 #[derive(Debug)]

@@ -27,7 +27,7 @@ use crate::toml_diff::toml_first_difference;
 
 /// The record's file name, in a run folder or a records tree (`<root>/<profile>/<task>/<algo>/seed-<n>/`, see
 /// [`RunKey::dir`]).
-pub const RECORD_FILE: &str = "record.json";
+pub const RECORD_FILE: &str = crate::files::RECORD;
 /// The `format` tag of a record.
 pub const RECORD_FORMAT: &str = "ppo-cim-run-record";
 /// The newest record version this code writes and reads. Version 2: `code_version` is the commit the training binary

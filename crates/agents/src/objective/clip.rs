@@ -4,8 +4,21 @@
 
 use serde::{Deserialize, Serialize};
 
-use super::{Coefficient, Objective, ObjectiveValue, PolicyBatch, PolicyGrads, add_surrogate};
+use super::{
+    Coefficient, Family, Objective, ObjectiveValue, PolicyBatch, PolicyGrads, VariantSpec,
+    add_surrogate,
+};
 use crate::error::{AgentError, Result};
+
+/// PPO-Clip in the registry ([`super::VARIANTS`]).
+pub const SPEC: VariantSpec = VariantSpec {
+    name: "ppo-clip",
+    label: "PPO-Clip",
+    colour: (31, 119, 180),
+    family: Family::Clip,
+    section: "clip",
+    build: |sections| Ok(Box::new(PpoClip::new(sections.clip)?)),
+};
 
 /// PPO-Clip.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

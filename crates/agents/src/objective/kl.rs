@@ -22,7 +22,10 @@
 use divergence::batch::{DiagBatch, DiagGradOut, kl_diag_batch_grad_q};
 use serde::{Deserialize, Serialize};
 
-use super::{Coefficient, Objective, ObjectiveValue, PolicyBatch, PolicyGrads, add_surrogate};
+use super::{
+    Coefficient, Family, Objective, ObjectiveValue, PolicyBatch, PolicyGrads, VariantSpec,
+    add_surrogate,
+};
 use crate::error::{AgentError, Result};
 use crate::named_enum::named_enum;
 
@@ -37,6 +40,16 @@ named_enum!(
         Rllib => "rllib",
     }
 );
+
+/// PPO-KL in the registry ([`super::VARIANTS`]).
+pub const SPEC: VariantSpec = VariantSpec {
+    name: "ppo-kl",
+    label: "PPO-KL",
+    colour: (214, 39, 40),
+    family: Family::Kl,
+    section: "kl",
+    build: |sections| Ok(Box::new(PpoKl::new(sections.kl)?)),
+};
 
 /// PPO-KL.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

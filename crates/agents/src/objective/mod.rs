@@ -18,8 +18,12 @@
 //! | [`cim1`] | `ppo-cim-1` | rA | α·CIM-1² (first-order Taylor) |
 //! | [`cim2`] | `ppo-cim-2` | rA | α·CIM-2² (second-order Taylor) |
 //!
-//! The three CIM variants share one implementation, [`cim_penalty::CimObjective`]; each variant's file only chooses
-//! its kernel (a `kernel(&CimConfig)` function), so a new CIM variant is one such file plus its line in [`build`].
+//! Each file also declares its variant's [`VariantSpec`] (`SPEC`: name, label, colour, family, configuration section,
+//! constructor), and [`VARIANTS`] lists them: the one registry every list of algorithms is read from
+//! ([`crate::algo::Algo`], the grid, `--algos`, the CLI help and error messages). The three CIM variants share one
+//! implementation, [`cim_penalty::CimObjective`]; each variant's file only chooses its kernel (a `kernel(&CimConfig)`
+//! function), so a new CIM variant is one such file (its kernel and its `SPEC`) plus its `mod` line and its line in
+//! [`VARIANTS`].
 //!
 //! The ratio r = π_θ(a|s)/π_old(a|s) uses the unclipped sampled action a.
 
@@ -34,7 +38,6 @@ pub use cim_penalty::{CimConfig, CimForm, CimObjective, CimSpace, KernelName};
 pub use clip::ClipConfig;
 pub use kl::{BetaRule, KlConfig};
 
-use crate::algo::Algo;
 use crate::error::{AgentError, Result};
 use divergence::batch::DiagGradOut;
 use divergence::diag_row;
@@ -253,23 +256,59 @@ pub fn add_surrogate(
     Ok(total * inv_b)
 }
 
-/// Builds the objective of `algo` from its section of the configuration (`config.clip`, `config.kl` or
-/// `config.cim`; the others are not read). It takes the sections rather than the whole [`crate::config::Config`],
-/// which holds them, so that this module does not depend on the configuration module.
-pub fn build(
-    algo: Algo,
-    clip: &ClipConfig,
-    kl: &KlConfig,
-    cim: &CimConfig,
-) -> Result<Box<dyn Objective>> {
-    Ok(match algo {
-        Algo::PpoClip => Box::new(clip::PpoClip::new(clip)?),
-        Algo::PpoKl => Box::new(kl::PpoKl::new(kl)?),
-        Algo::PpoCim => Box::new(CimObjective::from_config(cim, cim::kernel)?),
-        Algo::PpoCim1 => Box::new(CimObjective::from_config(cim, cim1::kernel)?),
-        Algo::PpoCim2 => Box::new(CimObjective::from_config(cim, cim2::kernel)?),
-    })
+/// The configuration sections an objective is built from (`config.clip`, `config.kl`, `config.cim`; each variant reads
+/// the one its [`VariantSpec::section`] names). Sections rather than the whole [`crate::config::Config`], which holds
+/// them, so that this module does not depend on the configuration module.
+#[derive(Clone, Copy, Debug)]
+pub struct Sections<'a> {
+    /// `[clip]`.
+    pub clip: &'a ClipConfig,
+    /// `[kl]`.
+    pub kl: &'a KlConfig,
+    /// `[cim]`.
+    pub cim: &'a CimConfig,
 }
+
+/// What kind of trust region a variant keeps: the report groups variants by it (the proposed CIM variants against
+/// the references).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Family {
+    /// A clipped ratio (PPO-Clip).
+    Clip,
+    /// A KL penalty (PPO-KL).
+    Kl,
+    /// A CIM penalty (PPO-CIM and its Taylor forms).
+    Cim,
+}
+
+/// One PPO variant: everything the workspace needs to know about it, declared in the variant's own file.
+#[derive(Debug)]
+pub struct VariantSpec {
+    /// The run-folder and command-line name (`ppo-cim-1`); what `config.toml` and `record.json` record.
+    pub name: &'static str,
+    /// The name tables and figures print (`PPO-CIM-1`).
+    pub label: &'static str,
+    /// The colour of its lines in every figure (8-bit RGB).
+    pub colour: (u8, u8, u8),
+    /// Its family.
+    pub family: Family,
+    /// The configuration section it reads (`clip`, `kl` or `cim`).
+    pub section: &'static str,
+    /// Its objective, from the configuration's sections.
+    pub build: fn(&Sections<'_>) -> Result<Box<dyn Objective>>,
+}
+
+impl VariantSpec {
+    /// The variant's objective from its section of the configuration.
+    pub fn objective(&self, sections: &Sections<'_>) -> Result<Box<dyn Objective>> {
+        (self.build)(sections)
+    }
+}
+
+/// Every PPO variant, in the row order of the paper's Table 3 (PPO-KL first): the order grids run, tables print and
+/// figures draw. New variants go at the end, so that the grids already sharded keep their order.
+pub const VARIANTS: &[&VariantSpec] =
+    &[&kl::SPEC, &clip::SPEC, &cim::SPEC, &cim1::SPEC, &cim2::SPEC];
 
 #[cfg(test)]
 mod tests {
@@ -296,10 +335,10 @@ mod tests {
     /// kernel the penalty uses: PPO-CIM-2's order-2 Taylor form, compared through CIM² past 2σ where it is negative.
     #[test]
     fn only_an_output_space_cim_penalty_has_an_outputs_kernel() {
-        let paper = crate::profile::paper("hopper", crate::config::Algo::PpoCim2, 0);
+        let paper = crate::profile::paper("hopper", crate::config::Algo::PPO_CIM_2, 0);
         let mut cim = paper.cim.clone();
         for algo in crate::config::Algo::ALL {
-            let objective = super::build(*algo, &paper.clip, &paper.kl, &cim).unwrap();
+            let objective = algo.build_objective(&paper.clip, &paper.kl, &cim).unwrap();
             assert!(
                 objective.outputs_kernel().is_none(),
                 "{algo} in parameter space"
@@ -307,15 +346,16 @@ mod tests {
         }
         cim.space = CimSpace::Outputs;
         for algo in crate::config::Algo::ALL {
-            let objective = super::build(*algo, &paper.clip, &paper.kl, &cim).unwrap();
+            let objective = algo.build_objective(&paper.clip, &paper.kl, &cim).unwrap();
             assert_eq!(
                 objective.outputs_kernel().is_some(),
                 algo.is_cim(),
                 "{algo} in output space"
             );
         }
-        let objective =
-            super::build(crate::config::Algo::PpoCim2, &paper.clip, &paper.kl, &cim).unwrap();
+        let objective = crate::config::Algo::PPO_CIM_2
+            .build_objective(&paper.clip, &paper.kl, &cim)
+            .unwrap();
         let d2 = (2.5 * cim.sigma).powi(2);
         let taylor = divergence::TaylorGaussian::new(cim.sigma, 2).unwrap();
         let value = objective.outputs_kernel().unwrap().cim_squared_at(d2);

@@ -131,7 +131,7 @@ mod tests {
         .iter()
         .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
         .collect();
-        let config = resolve_config("paper", "pendulum", Algo::PpoClip, 0, None, &sets).unwrap();
+        let config = resolve_config("paper", "pendulum", Algo::PPO_CLIP, 0, None, &sets).unwrap();
 
         let straight = scratch("straight");
         let summary = train(&config, &straight, |_| {}).unwrap();

@@ -27,9 +27,9 @@ use rand_chacha::ChaCha8Rng;
 use crate::advantage::{self, Transitions};
 use crate::config::{CimSpace, Config};
 use crate::error::{AgentError, Result};
+use crate::objective::Objective;
 use crate::objective::cim::kernel_from_name;
 use crate::objective::cim_penalty::KernelDebug;
-use crate::objective::{self, Objective};
 use crate::policy::{Critic, Policy, nn_err};
 
 mod diagnostics;
@@ -107,7 +107,9 @@ impl Agent {
         log_std_adam: Adam,
         critic_adam: Adam,
     ) -> Result<Self> {
-        let objective = objective::build(config.algo, &config.clip, &config.kl, &config.cim)?;
+        let objective = config
+            .algo
+            .build_objective(&config.clip, &config.kl, &config.cim)?;
         let diag_kernel = kernel_from_name(config.cim.kernel, config.cim.sigma)?;
         let extra_param_grads = [
             vec![0.0; policy.net().n_params()],

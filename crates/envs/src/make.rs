@@ -1,0 +1,35 @@
+//! The task factory: a [`Task`] as an environment, Pendulum in pure Rust and the MuJoCo tasks through the
+//! `mujoco` module. Above both `task` (which names the tasks) and the simulators, so that neither imports the other.
+
+use crate::{Env, EnvError, Pendulum, Task, TimeLimit};
+
+/// Creates `task` as `gym.make` does: the bare task inside a [`TimeLimit`] of
+/// Gymnasium's `max_episode_steps`. Reset it before stepping.
+pub fn make(task: Task) -> Result<Box<dyn Env + Send>, EnvError> {
+    make_with_limit(task, task.spec().max_episode_steps)
+}
+
+/// Creates `task` inside a [`TimeLimit`] of `max_episode_steps` (e.g. the
+/// paper's 120 or the released code's 100).
+pub fn make_with_limit(
+    task: Task,
+    max_episode_steps: usize,
+) -> Result<Box<dyn Env + Send>, EnvError> {
+    Ok(Box::new(TimeLimit::new(
+        make_raw(task)?,
+        max_episode_steps,
+    )?))
+}
+
+/// Creates the bare task (Gymnasium's `env.unwrapped`): never truncates.
+pub fn make_raw(task: Task) -> Result<Box<dyn Env + Send>, EnvError> {
+    match task {
+        Task::Pendulum => Ok(Box::new(Pendulum::new())),
+        #[cfg(feature = "mujoco")]
+        _ => Ok(Box::new(crate::mujoco::MujocoEnv::new(task)?)),
+        #[cfg(not(feature = "mujoco"))]
+        _ => Err(EnvError::MujocoDisabled {
+            task: task.name().to_string(),
+        }),
+    }
+}
