@@ -32,12 +32,12 @@ macro_rules! names_of {
 /// The six MuJoCo tasks of the paper, in the order of its Table 1: the names of `envs`' [`Task::MUJOCO`] registry.
 pub const PAPER_TASKS: [&str; Task::MUJOCO.len()] = names_of!(Task::MUJOCO, name);
 
-/// Every registered algorithm, in the registry's order (the paper's Table 3 row order, its five first): the names
-/// of `agents`' [`Algo::ALL`], what `--algos` accepts and a grid runs by default.
+/// Every registered algorithm, in the registry's order: the names of `agents`' [`Algo::ALL`], what `--algos`
+/// accepts.
 pub const ALGOS: [&str; Algo::ALL.len()] = names_of!(Algo::ALL, as_str);
 
 /// The five algorithms of the paper's Table 3, in its row order: what a grid runs when `--algos` is not given (a
-/// fact of the paper, the report's; `report.rs` tests that every one is registered, first and in this order).
+/// fact of the paper, the report's; `report.rs` tests that every one is registered).
 pub use ::report::paper::PAPER_ALGOS;
 
 /// Every task a grid may name (`--tasks`): `envs`' whole registry, the paper's six first, then Pendulum.

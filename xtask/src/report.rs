@@ -117,10 +117,16 @@ mod tests {
     #[test]
     fn the_reports_names_are_the_registries() {
         assert_eq!(::report::paper::PAPER_TASKS, crate::grid::PAPER_TASKS);
-        assert_eq!(
-            ::report::paper::PAPER_ALGOS,
-            crate::grid::ALGOS[..::report::paper::PAPER_ALGOS.len()]
-        );
+        for algo in ::report::paper::PAPER_ALGOS {
+            assert!(
+                crate::grid::ALGOS.contains(&algo),
+                "{algo} is not registered"
+            );
+        }
+        for algo in ::report::paper::CIM_ALGOS {
+            let variant = ::report::variants::style(algo).expect("registered");
+            assert_eq!(variant.family, ::report::variants::Family::Cim, "{algo}");
+        }
         assert_eq!(::report::BASELINES, crate::grid::BASELINES);
     }
 

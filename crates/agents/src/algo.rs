@@ -30,8 +30,7 @@ impl Algo {
     /// Surrogate − α·CIM-2² (second-order Taylor form, Eq. CIM2).
     pub const PPO_CIM_2: Algo = Algo(&cim2::SPEC);
 
-    /// Every registered algorithm, in the registry's order (the paper's Table 3 row order, PPO-KL first): the order
-    /// grids, tables and figures use.
+    /// Every registered algorithm, in the registry's order ([`VARIANTS`]).
     pub const ALL: &'static [Algo] = &{
         let mut all = [Algo(VARIANTS[0]); VARIANTS.len()];
         let mut i = 0;

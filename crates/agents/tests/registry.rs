@@ -16,10 +16,11 @@ fn every_algorithm_has_a_name_a_table_row_and_an_objective_under_every_profile_a
             "{algo} must be registered once"
         );
     }
+    // Registration order: the golden-results table iterates it, and new variants go at the end.
+    let names: Vec<&str> = Algo::ALL.iter().map(|a| a.as_str()).collect();
     assert_eq!(
-        Algo::ALL[0],
-        Algo::PPO_KL,
-        "the paper's Table 3 starts with PPO-KL"
+        names[..5],
+        ["ppo-clip", "ppo-kl", "ppo-cim", "ppo-cim-1", "ppo-cim-2"]
     );
     for profile in agents::profile::names() {
         for task in Task::ALL {

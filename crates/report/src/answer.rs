@@ -39,7 +39,7 @@ pub use crate::BASELINES;
 pub const CIM_ALGOS: [&str; crate::variants::count(CIM_FAMILY)] =
     crate::variants::names(CIM_FAMILY);
 const CIM_FAMILY: &[crate::variants::Family] = &[crate::variants::Family::Cim];
-/// The references of the probability of improvement: the registered KL and clip variants.
+/// The references of the probability of improvement: the registered KL variants, then the clip variants.
 pub const REFERENCES: [&str; crate::variants::count(REFERENCE_FAMILIES)] =
     crate::variants::names(REFERENCE_FAMILIES);
 const REFERENCE_FAMILIES: &[crate::variants::Family] =

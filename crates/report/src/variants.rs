@@ -31,16 +31,16 @@ pub struct Style {
 /// Every registered variant, in the registry's order.
 pub const VARIANTS: &[Style] = &[
     Style {
-        name: "ppo-kl",
-        label: "PPO-KL",
-        colour: (214, 39, 40),
-        family: Family::Kl,
-    },
-    Style {
         name: "ppo-clip",
         label: "PPO-Clip",
         colour: (31, 119, 180),
         family: Family::Clip,
+    },
+    Style {
+        name: "ppo-kl",
+        label: "PPO-KL",
+        colour: (214, 39, 40),
+        family: Family::Kl,
     },
     Style {
         name: "ppo-cim",
@@ -80,17 +80,21 @@ pub const fn count(families: &[Family]) -> usize {
     n
 }
 
-/// The names of the registered variants of one of `families`, in registry order; `N` is [`count`]`(families)`
-/// (a smaller `N` fails to compile: the index leaves the array).
+/// The names of the registered variants of one of `families`, family by family in the order given, each in
+/// registry order; `N` is [`count`]`(families)` (a smaller `N` fails to compile: the index leaves the array).
 pub const fn names<const N: usize>(families: &[Family]) -> [&'static str; N] {
     let mut out = [""; N];
-    let (mut i, mut j) = (0, 0);
-    while i < VARIANTS.len() {
-        if of(VARIANTS[i].family, families) {
-            out[j] = VARIANTS[i].name;
-            j += 1;
+    let (mut k, mut j) = (0, 0);
+    while k < families.len() {
+        let mut i = 0;
+        while i < VARIANTS.len() {
+            if VARIANTS[i].family as u8 == families[k] as u8 {
+                out[j] = VARIANTS[i].name;
+                j += 1;
+            }
+            i += 1;
         }
-        i += 1;
+        k += 1;
     }
     out
 }

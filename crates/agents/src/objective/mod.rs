@@ -305,10 +305,11 @@ impl VariantSpec {
     }
 }
 
-/// Every PPO variant, in the row order of the paper's Table 3 (PPO-KL first): the order grids run, tables print and
-/// figures draw. New variants go at the end, so that the grids already sharded keep their order.
+/// Every PPO variant, in registration order (PPO-Clip first; `tests/golden_results.rs` pins results in this order).
+/// New variants go at the end. The order a default grid runs and tables print is the paper's Table 3 row order, a
+/// fact of the paper that the report holds (`report::paper::PAPER_ALGOS`).
 pub const VARIANTS: &[&VariantSpec] =
-    &[&kl::SPEC, &clip::SPEC, &cim::SPEC, &cim1::SPEC, &cim2::SPEC];
+    &[&clip::SPEC, &kl::SPEC, &cim::SPEC, &cim1::SPEC, &cim2::SPEC];
 
 #[cfg(test)]
 mod tests {
