@@ -9,6 +9,7 @@ use clap::{Parser, Subcommand};
 
 mod ablation;
 mod baselines;
+mod cli;
 mod committed;
 mod env_trace;
 mod eta;
@@ -16,6 +17,8 @@ mod eval;
 mod grid;
 mod progress;
 mod record;
+#[cfg(test)]
+mod registry_tests;
 mod report;
 mod reproduce;
 mod slurm;

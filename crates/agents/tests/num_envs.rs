@@ -32,7 +32,7 @@ fn episode_profiles_refuse_several_envs_by_name_and_reason() {
         let err = resolve_config(
             profile,
             "hopper",
-            Algo::PpoCim,
+            Algo::PPO_CIM,
             0,
             None,
             &sets(&[("run.num_envs", "4")]),
@@ -57,7 +57,7 @@ fn episode_profiles_refuse_several_envs_by_name_and_reason() {
         resolve_config(
             profile,
             "hopper",
-            Algo::PpoCim,
+            Algo::PPO_CIM,
             0,
             None,
             &sets(&[("run.num_envs", "1")]),
@@ -67,7 +67,7 @@ fn episode_profiles_refuse_several_envs_by_name_and_reason() {
         resolve_config(
             profile,
             "hopper",
-            Algo::PpoCim,
+            Algo::PPO_CIM,
             0,
             None,
             &sets(&[("run.num_envs", "4"), ("update.trigger", "rollout")]),
@@ -77,7 +77,7 @@ fn episode_profiles_refuse_several_envs_by_name_and_reason() {
     let modern = resolve_config(
         "modern",
         "hopper",
-        Algo::PpoClip,
+        Algo::PPO_CLIP,
         0,
         None,
         &sets(&[("run.num_envs", "8")]),
@@ -88,7 +88,7 @@ fn episode_profiles_refuse_several_envs_by_name_and_reason() {
         let err = resolve_config(
             "modern",
             "hopper",
-            Algo::PpoClip,
+            Algo::PPO_CLIP,
             0,
             None,
             &sets(&[("run.num_envs", value)]),
@@ -100,7 +100,7 @@ fn episode_profiles_refuse_several_envs_by_name_and_reason() {
     resolve_config(
         "modern",
         "hopper",
-        Algo::PpoClip,
+        Algo::PPO_CLIP,
         0,
         None,
         &sets(&[("run.num_envs", "2"), ("update.minibatch_size", "4096")]),
@@ -109,7 +109,7 @@ fn episode_profiles_refuse_several_envs_by_name_and_reason() {
     let err = resolve_config(
         "modern",
         "hopper",
-        Algo::PpoClip,
+        Algo::PPO_CLIP,
         0,
         None,
         &sets(&[("run.num_envs", "2"), ("update.minibatch_size", "4097")]),
@@ -131,12 +131,12 @@ fn num_envs_is_recorded_only_when_not_one() {
         act_dim: 3,
         mujoco_version: "test".into(),
     };
-    let one = resolve_config("modern", "hopper", Algo::PpoClip, 0, None, &[]).unwrap();
+    let one = resolve_config("modern", "hopper", Algo::PPO_CLIP, 0, None, &[]).unwrap();
     assert!(!config_file_text(&one, &facts).contains("num_envs"));
     let four = resolve_config(
         "modern",
         "hopper",
-        Algo::PpoClip,
+        Algo::PPO_CLIP,
         0,
         None,
         &sets(&[("run.num_envs", "4")]),

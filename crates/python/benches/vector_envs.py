@@ -72,7 +72,13 @@ def envpool_env(task, num_envs, threads):
 
     env = envpool.make(task, env_type="gymnasium", num_envs=num_envs, num_threads=threads, seed=0)
     env.reset()
-    return env, env.action_space.shape, env.step, env.close
+
+    def close():
+        # EnvPool 1.2.5's gymnasium-style pool has no `closed` attribute, which gymnasium's VectorEnv.close reads;
+        # its threads end with the object.
+        pass
+
+    return env, env.action_space.shape, env.step, close
 
 
 def gym_vector(task, num_envs, asynchronous):

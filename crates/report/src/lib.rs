@@ -42,6 +42,7 @@ pub mod paper;
 pub mod significance;
 pub mod table;
 pub mod tabular;
+pub mod variants;
 pub mod verdicts;
 
 use std::collections::{BTreeMap, BTreeSet};

@@ -50,6 +50,7 @@
 #![deny(missing_docs)]
 
 mod error;
+pub mod files;
 pub mod folder;
 pub mod key;
 pub mod lock;
@@ -59,7 +60,7 @@ mod toml_diff;
 pub use error::{Error, Result};
 pub use folder::{
     CsvAppender, EPISODES_HEADER, EpisodeRow, EvalResult, METRICS_HEADER, MetricsRow, RunInfo,
-    SATURATION_TOLERANCE, files, machine_description, mode_name, read_json, saturation_tolerances,
+    SATURATION_TOLERANCE, machine_description, mode_name, read_json, saturation_tolerances,
     truncate_csv, write_json,
 };
 pub use key::RunKey;

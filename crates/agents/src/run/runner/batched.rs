@@ -386,7 +386,7 @@ mod tests {
     #[test]
     fn threads_change_no_file() {
         for task in ["pendulum", "hopper"] {
-            let config = four_envs(task, Algo::PpoClip);
+            let config = four_envs(task, Algo::PPO_CLIP);
             let (one, two) = (
                 scratch(&format!("t1-{task}")),
                 scratch(&format!("t2-{task}")),
@@ -418,7 +418,7 @@ mod tests {
     /// episodes at different steps) and is resumed, on 2 threads, gives the uninterrupted run's files.
     #[test]
     fn resume_mid_rollout_equals_uninterrupted() {
-        for (task, algo) in [("pendulum", Algo::PpoKl), ("hopper", Algo::PpoCim)] {
+        for (task, algo) in [("pendulum", Algo::PPO_KL), ("hopper", Algo::PPO_CIM)] {
             let config = four_envs(task, algo);
             let straight = scratch(&format!("straight-{task}"));
             train_with_threads(&config, &straight, 1, |_| {}).unwrap();
