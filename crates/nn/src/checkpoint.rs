@@ -346,6 +346,37 @@ fn parse_container<'a>(bytes: &'a [u8], path: &Path) -> Result<Container<'a>, Ch
     })
 }
 
+/// The most bytes of values one payload byte can stand for when decoded: a one-byte varint read as a `u128`
+/// (ChaCha's word position). Strings and byte arrays claim what they read, other sequences grow as they are read.
+const CLAIMED_PER_PAYLOAD_BYTE: u64 = 16;
+const LIMIT_16_MIB: u64 = 1 << 24;
+const LIMIT_1_GIB: u64 = 1 << 30;
+#[cfg(target_pointer_width = "64")]
+const LIMIT_64_GIB: u64 = 1 << 36;
+
+/// bincode's `standard()` decoding of `payload`, with a limit on the bytes the decoded values may claim of at least
+/// [`CLAIMED_PER_PAYLOAD_BYTE`] × the payload's length (the smallest of a few powers of two), so no valid payload
+/// meets it. Without a limit bincode allocates a string's or byte array's declared length before reading it: a
+/// payload of a few bytes declaring 2⁶⁴ − 1 of them would end the process (capacity overflow or failed allocation)
+/// instead of being a decode error. The limit is a const generic, hence the fixed steps.
+fn decode_bounded<T: DeserializeOwned>(
+    payload: &[u8],
+) -> Result<(T, usize), bincode::error::DecodeError> {
+    use bincode::serde::decode_from_slice;
+    let standard = bincode::config::standard();
+    let bound = (payload.len() as u64)
+        .saturating_mul(CLAIMED_PER_PAYLOAD_BYTE)
+        .saturating_add(64);
+    match bound {
+        0..=LIMIT_16_MIB => decode_from_slice(payload, standard.with_limit::<{ 1 << 24 }>()),
+        0..=LIMIT_1_GIB => decode_from_slice(payload, standard.with_limit::<{ 1 << 30 }>()),
+        #[cfg(target_pointer_width = "64")]
+        0..=LIMIT_64_GIB => decode_from_slice(payload, standard.with_limit::<{ 1 << 36 }>()),
+        // Payloads over 4 GiB (64 MiB on 32-bit targets): unbounded, as before.
+        _ => decode_from_slice(payload, standard),
+    }
+}
+
 fn decode_payload<T: DeserializeOwned>(
     payload: &[u8],
     kind: &str,
@@ -356,9 +387,7 @@ fn decode_payload<T: DeserializeOwned>(
         kind: kind.into(),
         message,
     };
-    let (value, used) =
-        bincode::serde::decode_from_slice::<T, _>(payload, bincode::config::standard())
-            .map_err(|e| decode_error(e.to_string()))?;
+    let (value, used) = decode_bounded::<T>(payload).map_err(|e| decode_error(e.to_string()))?;
     if used != payload.len() {
         return Err(decode_error(format!(
             "{} of {} payload bytes left over",
@@ -488,7 +517,23 @@ pub fn load_network<O: Optimizer + DeserializeOwned>(
 ) -> Result<(Mlp, O), CheckpointError> {
     let path = path.as_ref();
     let bytes = read_bytes(path)?;
-    let container = parse_container(&bytes, path)?;
+    decode_network_inner(&bytes, expected, path)
+}
+
+/// [`load_network`] of file bytes already in memory (errors name the path `<memory>`).
+pub fn decode_network_from_slice<O: Optimizer + DeserializeOwned>(
+    bytes: &[u8],
+    expected: &MlpConfig,
+) -> Result<(Mlp, O), CheckpointError> {
+    decode_network_inner(bytes, expected, &memory_path())
+}
+
+fn decode_network_inner<O: Optimizer + DeserializeOwned>(
+    bytes: &[u8],
+    expected: &MlpConfig,
+    path: &Path,
+) -> Result<(Mlp, O), CheckpointError> {
+    let container = parse_container(bytes, path)?;
     let kind = network_kind(O::name());
     if container.kind != kind {
         return Err(CheckpointError::WrongKind {

@@ -290,3 +290,41 @@ fn generic_container_saves_any_value_atomically_over_an_old_file() {
     ));
     assert_eq!(checkpoint::network_kind("adam"), "nn.mlp+adam");
 }
+
+/// A checkpoint file holding `payload` under `kind` with a correct header and checksum, built by hand (the layout of
+/// the module docs) so that the payload can be anything.
+fn container_of(kind: &str, payload: &[u8]) -> Vec<u8> {
+    let mut bytes = MAGIC.to_vec();
+    bytes.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    bytes.extend_from_slice(&(kind.len() as u16).to_le_bytes());
+    bytes.extend_from_slice(kind.as_bytes());
+    bytes.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    bytes.extend_from_slice(payload);
+    let crc = crc32(&bytes);
+    bytes.extend_from_slice(&crc.to_le_bytes());
+    bytes
+}
+
+#[test]
+fn a_declared_length_beyond_the_payload_is_a_decode_error() {
+    // Found by the cargo-fuzz target `checkpoint_run` (tests/fuzz): a payload of a few bytes whose first string
+    // declares 3,254,754,559 bytes (varint 0xfc, then that u32) made bincode allocate them before reading, which
+    // ran the fuzzer out of memory; 2⁶⁴ − 1 (varint 0xfd, then that u64) was a capacity-overflow panic.
+    for payload in [
+        &[0xfc, 0xff, 0x9c, 0xff, 0xc1, 0x00, 0xff, 0x03][..],
+        &[0xfd, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff, 0xff][..],
+    ] {
+        let bytes = container_of("test.kind", payload);
+        let err = decode_from_slice::<(String, u32)>(&bytes, "test.kind").unwrap_err();
+        assert!(matches!(err, CheckpointError::Decode { .. }), "{err}");
+        let err = decode_from_slice::<Vec<u8>>(&bytes, "test.kind").unwrap_err();
+        assert!(matches!(err, CheckpointError::Decode { .. }), "{err}");
+    }
+    // The limit leaves real payloads alone: a string as long as a 1 MB payload allows still round-trips.
+    let long = "x".repeat(1 << 20);
+    let bytes = encode_to_vec("test.kind", &long).unwrap();
+    assert_eq!(
+        decode_from_slice::<String>(&bytes, "test.kind").unwrap(),
+        long
+    );
+}

@@ -412,7 +412,12 @@ pub fn write_json<T: Serialize>(path: &Path, value: &T) -> Result<()> {
 /// Reads a JSON file.
 pub fn read_json<T: for<'de> Deserialize<'de>>(path: &Path) -> Result<T> {
     let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
-    serde_json::from_str(&text).map_err(|e| Error::malformed(path, format!("bad JSON: {e}")))
+    parse_json(path, &text)
+}
+
+/// Parses JSON text as [`read_json`] parses a file's; `path` names the source in errors.
+pub fn parse_json<T: for<'de> Deserialize<'de>>(path: &Path, text: &str) -> Result<T> {
+    serde_json::from_str(text).map_err(|e| Error::malformed(path, format!("bad JSON: {e}")))
 }
 
 /// `"<nproc> × <CPU model>"` from /proc/cpuinfo (or `unknown`).

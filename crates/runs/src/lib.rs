@@ -59,8 +59,8 @@ mod toml_diff;
 pub use error::{Error, Result};
 pub use folder::{
     CsvAppender, EPISODES_HEADER, EpisodeRow, EvalResult, METRICS_HEADER, MetricsRow, RunInfo,
-    SATURATION_TOLERANCE, files, machine_description, mode_name, read_json, saturation_tolerances,
-    truncate_csv, write_json,
+    SATURATION_TOLERANCE, files, machine_description, mode_name, parse_json, read_json,
+    saturation_tolerances, truncate_csv, write_json,
 };
 pub use key::RunKey;
 pub use lock::RunLock;

@@ -20,7 +20,7 @@ use std::sync::OnceLock;
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result};
-use crate::folder::{EvalResult, RunInfo, files, mode_name, read_json};
+use crate::folder::{EvalResult, RunInfo, files, mode_name, parse_json, read_json};
 use crate::key::{RunKey, profile_label};
 use crate::toml_diff::toml_first_difference;
 use crate::write_atomic;
@@ -356,7 +356,13 @@ impl RunRecord {
 
     /// Reads a record file, refusing another format or a newer version by name.
     pub fn read(path: &Path) -> Result<Self> {
-        let value: serde_json::Value = read_json(path)?;
+        let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, "read", e))?;
+        Self::parse(path, &text)
+    }
+
+    /// Parses record text as [`RunRecord::read`] parses a file's; `path` names the source in errors.
+    pub fn parse(path: &Path, text: &str) -> Result<Self> {
+        let value: serde_json::Value = parse_json(path, text)?;
         let bad = |reason: String| Error::malformed(path, reason);
         match value.get("format").and_then(|f| f.as_str()) {
             Some(RECORD_FORMAT) => {}

@@ -53,6 +53,11 @@ pub fn config_file_text(config: &Config, facts: &Facts) -> String {
 /// Reads a run folder's `config.toml`.
 pub fn read_config_file(path: &Path) -> Result<(Config, Option<Facts>)> {
     let text = std::fs::read_to_string(path).map_err(|e| AgentError::io(path, e))?;
+    parse_config_file(path, &text)
+}
+
+/// Parses `config.toml` text as [`read_config_file`] parses a file's; `path` names the source in errors.
+pub fn parse_config_file(path: &Path, text: &str) -> Result<(Config, Option<Facts>)> {
     let bad = |reason: String| AgentError::RunFolder {
         path: path.to_owned(),
         reason,

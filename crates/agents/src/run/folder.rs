@@ -71,8 +71,30 @@ fn checkpoint_error(path: &Path) -> impl Fn(nn::checkpoint::CheckpointError) -> 
 
 /// The checkpoint at `path`, of either version; any failure names it.
 pub(super) fn load_state(path: &Path) -> Result<RunState> {
+    state_of(
+        nn::checkpoint::load::<(RunState, Option<f64>)>(path, CHECKPOINT_KIND),
+        || nn::checkpoint::load::<RunState>(path, CHECKPOINT_KIND_V1),
+        path,
+    )
+}
+
+/// The state from checkpoint file bytes in memory, of either version, as [`load_state`] reads a file's.
+fn state_from_slice(bytes: &[u8]) -> Result<RunState> {
+    state_of(
+        nn::checkpoint::decode_from_slice::<(RunState, Option<f64>)>(bytes, CHECKPOINT_KIND),
+        || nn::checkpoint::decode_from_slice::<RunState>(bytes, CHECKPOINT_KIND_V1),
+        Path::new("<memory>"),
+    )
+}
+
+/// The state from the current version's decoding, or from `v1`'s when the file is tagged version 1.
+fn state_of(
+    current: std::result::Result<(RunState, Option<f64>), nn::checkpoint::CheckpointError>,
+    v1: impl FnOnce() -> std::result::Result<RunState, nn::checkpoint::CheckpointError>,
+    path: &Path,
+) -> Result<RunState> {
     let failed = checkpoint_error(path);
-    match nn::checkpoint::load::<(RunState, Option<f64>)>(path, CHECKPOINT_KIND) {
+    match current {
         Ok((mut state, cpu_time_s)) => {
             state.cpu_time_s = cpu_time_s;
             Ok(state)
@@ -80,7 +102,7 @@ pub(super) fn load_state(path: &Path) -> Result<RunState> {
         Err(nn::checkpoint::CheckpointError::WrongKind { found, .. })
             if found == CHECKPOINT_KIND_V1 =>
         {
-            nn::checkpoint::load::<RunState>(path, CHECKPOINT_KIND_V1).map_err(failed)
+            v1().map_err(failed)
         }
         Err(e) => Err(failed(e)),
     }
@@ -100,6 +122,12 @@ pub(super) fn checkpoint_payload(state: &RunState) -> (&RunState, Option<f64>) {
 /// Whether a run folder's checkpoint says training finished.
 pub fn checkpoint_finished(run_dir: &Path) -> Result<bool> {
     Ok(load_state(&run_dir.join(files::CHECKPOINT))?.finished)
+}
+
+/// [`checkpoint_finished`] of checkpoint file bytes in memory: whether they decode as a run checkpoint (either
+/// version) that says training finished.
+pub fn checkpoint_bytes_finished(bytes: &[u8]) -> Result<bool> {
+    Ok(state_from_slice(bytes)?.finished)
 }
 
 #[cfg(test)]

@@ -40,12 +40,13 @@ mod runner;
 mod streams;
 
 pub use config_file::{
-    Facts, check_recorded_config, config_file_text, read_config_file, resolve_config, task_facts,
+    Facts, check_recorded_config, config_file_text, parse_config_file, read_config_file,
+    resolve_config, task_facts,
 };
 pub use eval::{
     evaluate, evaluate_both, evaluate_run, evaluate_run_both, evaluate_run_terms, load_policy,
 };
-pub use folder::{CHECKPOINT_KIND, checkpoint_finished};
+pub use folder::{CHECKPOINT_KIND, checkpoint_bytes_finished, checkpoint_finished};
 pub use runs::files;
 pub use streams::stream_seed;
 
