@@ -244,7 +244,12 @@ fn result_files(root: &Path) -> Vec<(PathBuf, String)> {
 /// Kills the grid with `PPO_CIM_FAULT=<fault>`, checks it died by a signal with a run unfinished, resumes it, and
 /// compares every result file with the uninterrupted grid's in `reference`.
 fn kill_and_resume(reference: &Path, algos: &str, sets: &[&str], fault: &str) {
-    let killed = scratch(&format!("killed-{}", fault.replace(':', "-")));
+    // Named by the algorithms as well as the fault: tests of other grids kill at the same points in parallel.
+    let killed = scratch(&format!(
+        "killed-{}-{}",
+        algos.replace(',', "+"),
+        fault.replace(':', "-")
+    ));
     let status = xtask()
         .args(fault_grid(&killed, algos, sets, "1"))
         .env(agents::fault::ENV_VAR, fault)
