@@ -243,7 +243,9 @@ fn line_column(text: &str, offset: usize) -> (usize, usize) {
     (line, column)
 }
 
-fn parse_config(path: &Path, text: &str) -> Result<BTreeMap<String, String>, LoadError> {
+/// Parses a run folder's `config.toml` text into its values by dotted key (as the report's tables and checks look
+/// them up); `path` names the source in errors, which give the line and column.
+pub fn parse_config(path: &Path, text: &str) -> Result<BTreeMap<String, String>, LoadError> {
     let table: toml::Table = text.parse().map_err(|e: toml::de::Error| {
         let (line, column) = e.span().map_or((0, 0), |s| line_column(text, s.start));
         LoadError::Toml {

@@ -1,15 +1,17 @@
-//! Property tests of the report's CSV readers of a raw run folder (`load::parse_metrics`, `load::parse_episodes`)
-//! over arbitrary text and over mutated valid files: every input gives rows or a typed error, never a panic. The
-//! stable-toolchain guard of what `tests/fuzz` fuzzes at length (targets `metrics_csv`, `episodes_csv`); a few
-//! hundred cases keep it fast. The valid files are the committed fuzz seeds, taken from a quick Pendulum run.
+//! Property tests of the report's readers of a raw run folder's text files (`load::parse_metrics`,
+//! `load::parse_episodes`, `load::parse_config`) over arbitrary text and over mutated valid files: every input gives
+//! values or a typed error, never a panic. The stable-toolchain guard of what `tests/fuzz` fuzzes at length (targets
+//! `metrics_csv`, `episodes_csv`, `report_config`); a few hundred cases keep it fast. The valid files are the
+//! committed fuzz seeds, taken from a quick Pendulum run.
 
 use std::path::Path;
 
 use proptest::prelude::*;
-use report::load::{parse_episodes, parse_metrics};
+use report::load::{parse_config, parse_episodes, parse_metrics};
 
 const METRICS: &str = include_str!("../../../tests/fuzz/seeds/metrics_csv/clip");
 const EPISODES: &str = include_str!("../../../tests/fuzz/seeds/episodes_csv/clip");
+const CONFIG: &str = include_str!("../../../tests/fuzz/seeds/report_config/clip");
 
 fn mutate(text: &str, edits: &[(usize, u8)], cut: Option<usize>) -> String {
     let mut bytes = text.as_bytes().to_vec();
@@ -23,9 +25,10 @@ fn mutate(text: &str, edits: &[(usize, u8)], cut: Option<usize>) -> String {
     String::from_utf8_lossy(&bytes).into_owned()
 }
 
-fn read_both(text: &str) {
+fn read_all(text: &str) {
     let _ = parse_metrics(Path::new("metrics.csv"), text);
     let _ = parse_episodes(Path::new("episodes.csv"), text);
+    let _ = parse_config(Path::new("config.toml"), text);
 }
 
 proptest! {
@@ -33,17 +36,17 @@ proptest! {
 
     #[test]
     fn arbitrary_text_never_panics(text in "\\PC{0,300}") {
-        read_both(&text);
+        read_all(&text);
     }
 
     #[test]
     fn mutated_valid_files_never_panic(
-        metrics in any::<bool>(),
+        which in 0usize..3,
         edits in proptest::collection::vec(
             (
                 any::<usize>(),
                 prop_oneof![
-                    3 => proptest::sample::select(b",\"\n\r.-+0123456789eEinfa".to_vec()),
+                    3 => proptest::sample::select(b",\"'\n\r.-+0123456789eEinfa[]=#".to_vec()),
                     1 => any::<u8>(),
                 ],
             ),
@@ -51,7 +54,7 @@ proptest! {
         ),
         cut in proptest::option::of(any::<usize>()),
     ) {
-        read_both(&mutate(if metrics { METRICS } else { EPISODES }, &edits, cut));
+        read_all(&mutate([METRICS, EPISODES, CONFIG][which], &edits, cut));
     }
 }
 
