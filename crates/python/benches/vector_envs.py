@@ -21,6 +21,7 @@ It prints a Markdown table; ``--out`` also writes the raw rates as CSV.
 
 import argparse
 import csv
+import importlib.metadata
 import os
 import platform
 import sys
@@ -105,9 +106,9 @@ def main():
     versions = {"python": platform.python_version(), "numpy": np.__version__}
     for name in ("gymnasium", "mujoco", "envpool", "ppo_cim"):
         try:
-            versions[name] = __import__(name).__version__
-        except Exception as e:  # a missing peer is reported, not fatal
-            versions[name] = f"missing ({type(e).__name__})"
+            versions[name] = importlib.metadata.version(name)
+        except importlib.metadata.PackageNotFoundError:  # a missing peer is reported, not fatal
+            versions[name] = "missing"
     print(f"CPU: {cpu_model()}, {cores} cores; " + ", ".join(f"{k} {v}" for k, v in versions.items()))
 
     rows = []
