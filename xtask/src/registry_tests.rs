@@ -124,3 +124,20 @@ fn a_new_variant_runs_through_the_grid_the_objective_and_the_table() {
         "{csv}"
     );
 }
+
+/// The report does not link `envs` either, so it spells each task's display name itself: for every registered task
+/// it must be the task's Gymnasium id without the version (`HalfCheetah` for `HalfCheetah-v4`, `Pendulum` for
+/// `Pendulum-v1`), so a task added to the registry without its label fails here.
+#[test]
+fn the_reports_task_labels_are_the_registrys_gymnasium_names() {
+    for task in envs::Task::ALL {
+        let spec = task.spec();
+        let gym_name = spec.gym_id.split('-').next().unwrap_or(spec.gym_id);
+        assert_eq!(
+            report::paper::task_label(spec.name),
+            gym_name,
+            "{}",
+            spec.name
+        );
+    }
+}

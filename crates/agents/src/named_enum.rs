@@ -1,6 +1,9 @@
 //! `named_enum!`: a configuration option as a Rust enum with one lowercase name per value, used alike by serde (the
 //! recorded `config.toml`), `--set` (`FromStr`, whose error lists every name) and `Display`. One macro, so that
-//! every option names its values the same way in files, flags and messages.
+//! every option names its values the same way in files, flags and messages. Kept instead of `strum`'s derives:
+//! those would give `Display`, `FromStr` and a value list, but serde's names, the parse error naming the dotted
+//! configuration key and the valid names would still need attributes of their own on every variant, so each name
+//! would be written twice.
 
 /// Declares `pub enum $name` with `ALL`, `as_str`, `Display`, `FromStr` and serde under the given names; `$what`
 /// is the dotted configuration key a parse error names.

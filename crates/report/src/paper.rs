@@ -109,6 +109,11 @@ pub fn task_label(task: &str) -> String {
         "ant" => "Ant".into(),
         "humanoid" => "Humanoid".into(),
         "pendulum" => "Pendulum".into(),
+        "halfcheetah" => "HalfCheetah".into(),
+        "invertedpendulum" => "InvertedPendulum".into(),
+        "inverteddoublependulum" => "InvertedDoublePendulum".into(),
+        "pusher" => "Pusher".into(),
+        "humanoidstandup" => "HumanoidStandup".into(),
         other => other.into(),
     }
 }
