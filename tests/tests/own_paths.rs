@@ -1,26 +1,31 @@
 //! A user's clone holds only the repository: no tracked file may cite a file outside it. Facts the project uses are
 //! stated in its own docs (`docs/PROTOCOLS.md`, `docs/ERRATA.md`, `docs/GYMNASIUM-V4.md`) and cited by relative path
-//! and section; this test fails on any tracked text file that names the development machine's folders (`/work/...`)
-//! or the sibling folder of reference notes (`../shared`, `shared/docs/`), or those notes' own file names.
+//! and section; this test fails on any tracked text file that names the development machine's root folder, the
+//! sibling folder of reference notes beside the checkout, or those notes' own file names.
+//!
+//! The patterns are assembled from pieces at run time, so that this file itself holds none of them and is scanned
+//! like every other.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use workspace_tests::workspace_root;
 
-/// What a citation of a file outside the repository looks like. Case-sensitive: the project's own
-/// `docs/PROTOCOLS.md` and `docs/ERRATA.md` are upper case, the outside notes were lower case.
-const FORBIDDEN: [&str; 6] = [
-    "/work/",
-    "../shared",
-    "shared/docs/",
-    "gym-v4-spec",
-    "protocols.md",
-    "errata.md",
+/// What a citation of a file outside the repository looks like, in pieces (see the module docs). Case-sensitive:
+/// the project's own `docs/PROTOCOLS.md` and `docs/ERRATA.md` are upper case, the outside notes were lower case.
+const FORBIDDEN_PARTS: [&[&str]; 6] = [
+    &["/wo", "rk/"],
+    &["../", "shared"],
+    &["shared/", "docs/"],
+    &["gym-v4", "-spec"],
+    &["protocols", ".md"],
+    &["errata", ".md"],
 ];
 
-/// This file names every pattern, so it is the one file not scanned.
-const THIS_FILE: &str = "tests/tests/own_paths.rs";
+/// The forbidden patterns, assembled.
+fn forbidden() -> Vec<String> {
+    FORBIDDEN_PARTS.iter().map(|parts| parts.concat()).collect()
+}
 
 /// The repository's tracked files (`git ls-files`), relative to the root; or, where git or its metadata is missing
 /// (an unpacked source archive), every file under the root except build output and run results.
@@ -72,11 +77,9 @@ fn no_tracked_file_cites_a_path_outside_the_repository() {
         files.len(),
         root.display()
     );
+    let forbidden = forbidden();
     let mut offences = Vec::new();
     for file in &files {
-        if file == Path::new(THIS_FILE) {
-            continue;
-        }
         let Ok(bytes) = std::fs::read(root.join(file)) else {
             continue; // listed by git but deleted in the work tree
         };
@@ -88,7 +91,7 @@ fn no_tracked_file_cites_a_path_outside_the_repository() {
             continue;
         }
         for (number, line) in text.lines().enumerate() {
-            if let Some(pattern) = FORBIDDEN.iter().find(|p| line.contains(*p)) {
+            if let Some(pattern) = forbidden.iter().find(|p| line.contains(p.as_str())) {
                 offences.push(format!(
                     "{}:{}: `{pattern}` in: {}",
                     file.display(),
@@ -109,20 +112,30 @@ fn no_tracked_file_cites_a_path_outside_the_repository() {
 /// The scan itself: a line with a forbidden citation is found, a relative citation of the project's docs is not.
 #[test]
 fn the_patterns_tell_an_outside_citation_from_an_own_one() {
+    let forbidden = forbidden();
+    let [root, notes, docs, spec, protocols, errata] = forbidden.as_slice() else {
+        unreachable!("six patterns")
+    };
     let outside = [
-        "see /work/shared/docs/protocols.md",
-        "(`../shared/docs/gym-v4-spec.md`)",
-        "errata.md §3",
+        format!("see {root}{docs}{protocols}"),
+        format!("(`{notes}/docs/{spec}.md`)"),
+        format!("{errata} §3"),
     ];
     let own = [
         "see docs/PROTOCOLS.md §1.2",
         "(docs/GYMNASIUM-V4.md §3.3)",
         "docs/ERRATA.md §3",
     ];
-    for line in outside {
-        assert!(FORBIDDEN.iter().any(|p| line.contains(p)), "{line}");
+    for line in &outside {
+        assert!(
+            forbidden.iter().any(|p| line.contains(p.as_str())),
+            "{line}"
+        );
     }
     for line in own {
-        assert!(!FORBIDDEN.iter().any(|p| line.contains(p)), "{line}");
+        assert!(
+            !forbidden.iter().any(|p| line.contains(p.as_str())),
+            "{line}"
+        );
     }
 }
