@@ -8,23 +8,11 @@
 mod common;
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-use common::xtask;
+use common::{run_ok, xtask};
 
 fn scratch(name: &str) -> PathBuf {
     common::scratch("committed", name)
-}
-
-fn run_ok(command: &mut Command) -> Output {
-    let output = command.output().expect("xtask runs");
-    assert!(
-        output.status.success(),
-        "xtask failed:\nstdout:\n{}\nstderr:\n{}",
-        String::from_utf8_lossy(&output.stdout),
-        String::from_utf8_lossy(&output.stderr)
-    );
-    output
 }
 
 /// Two seeds of PPO-Clip on Pendulum, 3 episodes each, and both baselines: 4 runs.

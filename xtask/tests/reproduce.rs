@@ -3,24 +3,12 @@
 //! result as an uninterrupted one, and two shards together equal the unsharded grid.
 
 mod common;
-use common::xtask;
+use common::{run_ok, xtask};
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 fn scratch(name: &str) -> PathBuf {
     common::scratch("reproduce", name)
-}
-
-fn run_ok(command: &mut Command) -> Output {
-    let output = command.output().expect("xtask runs");
-    assert!(
-        output.status.success(),
-        "xtask failed\nstdout:\n{}\nstderr:\n{}",
-        String::from_utf8_lossy(&output.stdout),
-        String::from_utf8_lossy(&output.stderr)
-    );
-    output
 }
 
 /// The tiny grid's arguments, writing into `results`.

@@ -3,7 +3,7 @@
 #![allow(dead_code)]
 
 use std::path::PathBuf;
-use std::process::Command;
+use std::process::{Command, Output};
 
 /// The built xtask binary, with progress bars hidden as on CI.
 pub fn xtask() -> Command {
@@ -18,4 +18,16 @@ pub fn scratch(suite: &str, name: &str) -> PathBuf {
     let _ = std::fs::remove_dir_all(&dir);
     std::fs::create_dir_all(&dir).expect("scratch folder");
     dir
+}
+
+/// Runs `command`, which must succeed; on failure the message holds both of its streams.
+pub fn run_ok(command: &mut Command) -> Output {
+    let output = command.output().expect("xtask runs");
+    assert!(
+        output.status.success(),
+        "xtask failed\nstdout:\n{}\nstderr:\n{}",
+        String::from_utf8_lossy(&output.stdout),
+        String::from_utf8_lossy(&output.stderr)
+    );
+    output
 }

@@ -438,6 +438,19 @@ impl Runner {
         Ok(())
     }
 
+    /// A non-finite reward is the env's fault and ends the run with the step and episode it came at.
+    fn check_reward(&self, reward: f64) -> Result<()> {
+        if !reward.is_finite() {
+            return Err(AgentError::NonFiniteEnv {
+                what: "reward".into(),
+                value: reward,
+                env_step: self.state.env_steps,
+                episode: self.state.episodes,
+            });
+        }
+        Ok(())
+    }
+
     fn check_obs(&self, obs: &[f64]) -> Result<()> {
         if let Some((i, &v)) = obs.iter().enumerate().find(|(_, v)| !v.is_finite()) {
             return Err(AgentError::NonFiniteEnv {
@@ -484,14 +497,7 @@ impl Runner {
                 self.obs_raw.extend_from_slice(step.obs);
                 (step.reward, step.terminated, step.truncated)
             };
-            if !reward.is_finite() {
-                return Err(AgentError::NonFiniteEnv {
-                    what: "reward".into(),
-                    value: reward,
-                    env_step: self.state.env_steps,
-                    episode: self.state.episodes,
-                });
-            }
+            self.check_reward(reward)?;
             self.check_obs(&self.obs_raw)?;
             self.state.obs_norm.update(&self.obs_raw);
             let ended = terminated || truncated;

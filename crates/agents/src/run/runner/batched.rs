@@ -217,14 +217,7 @@ impl Runner {
                 } else {
                     run.batch.obs_row(i)
                 };
-                if !reward.is_finite() {
-                    return Err(AgentError::NonFiniteEnv {
-                        what: "reward".into(),
-                        value: reward,
-                        env_step: self.state.env_steps,
-                        episode: self.state.episodes,
-                    });
-                }
+                self.check_reward(reward)?;
                 self.check_obs(stepped)?;
                 self.state.obs_norm.update(stepped);
                 let progress = &mut run.envs[i];
