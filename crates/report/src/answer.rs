@@ -22,6 +22,13 @@
 //!
 //! **Performance profile**: for each threshold τ, the fraction of an algorithm's runs whose normalised score exceeds τ,
 //! averaged over tasks (each task weighs the same whatever its number of seeds).
+//!
+//! **Per task** ([`TaskAnswer`]): does any CIM variant beat a reference on this task? Every CIM variant is tested
+//! against every reference with Welch's two-sided t-test over the per-seed means at [`ALPHA`], no
+//! multiple-comparison correction (as in `stats.md`). The answer is *yes* when some variant is significantly above
+//! some reference, *no, all significantly worse* when every comparison is significant in the reference's favour,
+//! *no* otherwise, and *not testable* when a cell has fewer than two finished seeds. This is the question a suite
+//! of tasks asks, and it needs no normaliser: it holds on any task, whatever the scale of its returns.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -29,6 +36,7 @@ use std::path::Path;
 use crate::error::ReportError;
 use crate::figures::{self, BandPlot, BandSeries};
 use crate::paper;
+use crate::significance::{ALPHA, compare_means};
 use crate::table::Cells;
 use crate::tabular::Table;
 use stats::{self, Bootstrap, Interval, performance_profile, probability_of_improvement_interval};
@@ -179,6 +187,110 @@ pub struct Improvement {
     pub interval: Option<Interval>,
 }
 
+/// One CIM variant against one reference on one task: Welch's test of their per-seed means.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PairTest {
+    /// The CIM variant.
+    pub cim: String,
+    /// The reference.
+    pub reference: String,
+    /// The test, positive `mean_difference` meaning the CIM variant is above; or why there is none.
+    pub test: Result<stats::Welch, stats::StatsError>,
+}
+
+impl PairTest {
+    /// Significant at [`ALPHA`] with the CIM variant above (`Some(true)`) or below (`Some(false)`).
+    pub fn significant_direction(&self) -> Option<bool> {
+        let w = self.test.as_ref().ok()?;
+        (w.p < ALPHA).then_some(w.mean_difference > 0.0)
+    }
+}
+
+/// A task's answer to "does a CIM variant beat PPO-KL or PPO-Clip here?" (see the module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum TaskOutcome {
+    /// Some CIM variant is significantly above some reference.
+    Yes,
+    /// No variant is significantly above a reference, and some comparison is not significant.
+    No,
+    /// Every comparison is significant in the reference's favour.
+    AllWorse,
+    /// A cell has fewer than two finished seeds.
+    NotTestable,
+}
+
+/// One task's CIM variants against the references.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TaskAnswer {
+    /// The task.
+    pub task: String,
+    /// Every CIM variant against every reference, variant-major.
+    pub pairs: Vec<PairTest>,
+    /// The answer.
+    pub outcome: TaskOutcome,
+}
+
+impl TaskAnswer {
+    /// The comparisons significant in the CIM variant's favour.
+    pub fn wins(&self) -> impl Iterator<Item = &PairTest> {
+        self.pairs
+            .iter()
+            .filter(|p| p.significant_direction() == Some(true))
+    }
+
+    /// How many comparisons are significant in the reference's favour.
+    pub fn losses(&self) -> usize {
+        self.pairs
+            .iter()
+            .filter(|p| p.significant_direction() == Some(false))
+            .count()
+    }
+}
+
+/// Every task's answer, in the cells' order; a task without a run of a CIM variant or a reference has none.
+pub fn per_task(cells: &Cells) -> Vec<TaskAnswer> {
+    cells
+        .tasks
+        .iter()
+        .filter(|task| {
+            CIM_ALGOS.iter().chain(REFERENCES.iter()).any(|a| {
+                cells.get(task, a).n() > 0 || !cells.get(task, a).unfinished_seeds.is_empty()
+            })
+        })
+        .map(|task| {
+            let pairs: Vec<PairTest> = CIM_ALGOS
+                .iter()
+                .flat_map(|cim| {
+                    REFERENCES.iter().map(move |reference| PairTest {
+                        cim: cim.to_string(),
+                        reference: reference.to_string(),
+                        test: compare_means(cells, task, cim, reference),
+                    })
+                })
+                .collect();
+            let testable = CIM_ALGOS
+                .iter()
+                .chain(REFERENCES.iter())
+                .all(|a| cells.get(task, a).n() >= 2);
+            let answer = TaskAnswer {
+                task: task.clone(),
+                pairs,
+                outcome: TaskOutcome::No,
+            };
+            let outcome = if !testable {
+                TaskOutcome::NotTestable
+            } else if answer.wins().next().is_some() {
+                TaskOutcome::Yes
+            } else if answer.losses() == answer.pairs.len() {
+                TaskOutcome::AllWorse
+            } else {
+                TaskOutcome::No
+            };
+            TaskAnswer { outcome, ..answer }
+        })
+        .collect()
+}
+
 /// Everything the answer page shows but the figure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AnswerStats {
@@ -188,6 +300,8 @@ pub struct AnswerStats {
     pub scores: Vec<NormalisedScores>,
     /// Every CIM variant against every reference.
     pub improvements: Vec<Improvement>,
+    /// Per task, whether a CIM variant beats a reference.
+    pub per_task: Vec<TaskAnswer>,
 }
 
 /// The answer page's statistics of one profile's cells.
@@ -267,6 +381,7 @@ pub fn compute(cells: &Cells, bootstrap: &Bootstrap) -> AnswerStats {
         normalisers,
         scores,
         improvements,
+        per_task: per_task(cells),
     }
 }
 
@@ -320,6 +435,70 @@ fn improvement_table(improvements: &[Improvement]) -> Table<4> {
             i.interval
                 .as_ref()
                 .map_or("no task with finished runs of both".into(), fmt_interval),
+        ]);
+    }
+    table
+}
+
+fn per_task_table(cells: &Cells, answers: &[TaskAnswer]) -> Table<6> {
+    let mean = |task: &str, algo: &str| {
+        cells
+            .get(task, algo)
+            .mean()
+            .map_or("—".into(), |m| format!("{m:.2}"))
+    };
+    let mut table = Table::new([
+        "Task".to_string(),
+        REFERENCES
+            .iter()
+            .map(|r| paper::algo_label(r))
+            .collect::<Vec<_>>()
+            .join(" / "),
+        CIM_ALGOS
+            .iter()
+            .map(|r| paper::algo_label(r))
+            .collect::<Vec<_>>()
+            .join(" / "),
+        "significantly above a reference".to_string(),
+        "significantly below".to_string(),
+        "a CIM variant better?".to_string(),
+    ]);
+    for a in answers {
+        let means = |algos: &[&str]| {
+            algos
+                .iter()
+                .map(|x| mean(&a.task, x))
+                .collect::<Vec<_>>()
+                .join(" / ")
+        };
+        let wins: Vec<String> = a
+            .wins()
+            .map(|p| {
+                let w = p.test.as_ref().map_or(f64::NAN, |w| w.p);
+                format!(
+                    "{} > {} (p = {w:.4})",
+                    paper::algo_label(&p.cim),
+                    paper::algo_label(&p.reference)
+                )
+            })
+            .collect();
+        let outcome = match a.outcome {
+            TaskOutcome::Yes => "**yes**".to_string(),
+            TaskOutcome::No => "no".to_string(),
+            TaskOutcome::AllWorse => "no: all significantly worse".to_string(),
+            TaskOutcome::NotTestable => "not testable (a cell has < 2 seeds)".to_string(),
+        };
+        table.push([
+            paper::task_label(&a.task),
+            means(&REFERENCES),
+            means(&CIM_ALGOS),
+            if wins.is_empty() {
+                "none".into()
+            } else {
+                wins.join("; ")
+            },
+            format!("{} of {}", a.losses(), a.pairs.len()),
+            outcome,
         ]);
     }
     table
@@ -406,6 +585,7 @@ fn profile_plot(profile: &str, scores: &[NormalisedScores]) -> BandPlot {
 /// `answer.md`, linking the profile figure when there is one (`out` is the page's folder).
 pub fn markdown(
     profile: &str,
+    cells: &Cells,
     a: &AnswerStats,
     bootstrap: &Bootstrap,
     out: &Path,
@@ -438,6 +618,38 @@ pub fn markdown(
         md,
         "\n## Probability of improvement P(X > Y) (raw scores, per task, averaged over tasks)\n\n{}",
         improvement_table(&a.improvements).markdown()
+    );
+    let _ = write!(
+        md,
+        "\n## Per task: does a CIM variant beat {}?\n\nEach CIM variant against each reference, Welch's two-sided \
+         t-test over the per-seed means at {ALPHA}, no correction for the {} comparisons per task. Means over seeds \
+         of the Table-3 score.\n\n{}",
+        REFERENCES
+            .iter()
+            .map(|r| paper::algo_label(r))
+            .collect::<Vec<_>>()
+            .join(" or "),
+        CIM_ALGOS.len() * REFERENCES.len(),
+        per_task_table(cells, &a.per_task).markdown()
+    );
+    let tally = |o: TaskOutcome| a.per_task.iter().filter(|t| t.outcome == o).count();
+    let _ = writeln!(
+        md,
+        "\n{} of {} tasks: yes; {} no, of which {} with every comparison significantly worse; {} not testable.",
+        tally(TaskOutcome::Yes),
+        a.per_task.len(),
+        tally(TaskOutcome::No) + tally(TaskOutcome::AllWorse),
+        tally(TaskOutcome::AllWorse),
+        tally(TaskOutcome::NotTestable)
+    );
+    let comparisons: usize = a.per_task.iter().map(|t| t.pairs.len()).sum();
+    let _ = writeln!(
+        md,
+        "Read a lone *yes* with the number of tests: were no CIM variant different from any reference, about {:.1} \
+         of these {comparisons} comparisons would still come out significantly above by chance (each two-sided \
+         test at {ALPHA} errs in that direction with probability {}).",
+        comparisons as f64 * ALPHA / 2.0,
+        ALPHA / 2.0
     );
     match figure {
         None => {
@@ -480,7 +692,7 @@ pub fn write(
         )?)
     };
     Ok(Answer {
-        markdown: markdown(profile, &stats, bootstrap, out, figure.as_ref()),
+        markdown: markdown(profile, cells, &stats, bootstrap, out, figure.as_ref()),
         csv: csv(&stats),
         figure,
     })

@@ -3,6 +3,8 @@
 
 use std::path::Path;
 
+mod common;
+
 use report::answer::{BaselineScore, Normaliser};
 use report::kl_figures::{PANELS, PanelGrid, maxima_markdown};
 use report::load::{EpisodeRow, parse_episodes, parse_metrics};
@@ -185,4 +187,89 @@ fn metrics_allow_empty_optional_fields() {
     assert_eq!(rows[0].delta_kl, None);
     assert_eq!(rows[1].surrogate, None);
     assert_eq!(rows[1].delta_kl, Some(0.01));
+}
+
+/// Four seeds around `centre`, spread ±0.15: two cells 10 apart differ at p far below 0.05, cells 0.1 apart do not.
+fn seeds_around(task: &str, algo: &str, centre: f64) -> Vec<report::load::Run> {
+    [-0.15, -0.05, 0.05, 0.15]
+        .iter()
+        .enumerate()
+        .map(|(seed, d)| common::finished_run(task, algo, seed as u64, centre + d, 1.0))
+        .collect()
+}
+
+#[test]
+fn per_task_answers_cover_each_outcome() {
+    use report::answer::{TaskOutcome, per_task};
+    let mut runs = Vec::new();
+    // Hopper: PPO-CIM-2 is 10 above PPO-KL (significant) and level with PPO-Clip → yes, one win.
+    for (algo, centre) in [
+        ("ppo-kl", 100.0),
+        ("ppo-clip", 110.0),
+        ("ppo-cim", 100.0),
+        ("ppo-cim-1", 100.0),
+        ("ppo-cim-2", 110.05),
+    ] {
+        runs.extend(seeds_around("hopper", algo, centre));
+    }
+    // Walker2d: every CIM variant 50 below both references → no, all six comparisons significantly worse.
+    for (algo, centre) in [
+        ("ppo-kl", 100.0),
+        ("ppo-clip", 100.0),
+        ("ppo-cim", 50.0),
+        ("ppo-cim-1", 50.0),
+        ("ppo-cim-2", 50.0),
+    ] {
+        runs.extend(seeds_around("walker2d", algo, centre));
+    }
+    // Ant: level everywhere but PPO-CIM, 10 below → no, two of six significantly worse.
+    for (algo, centre) in [
+        ("ppo-kl", 100.0),
+        ("ppo-clip", 100.0),
+        ("ppo-cim", 90.0),
+        ("ppo-cim-1", 100.05),
+        ("ppo-cim-2", 99.95),
+    ] {
+        runs.extend(seeds_around("ant", algo, centre));
+    }
+    // HalfCheetah: PPO-CIM-1 has one seed → not testable, even though the others differ.
+    for (algo, centre) in [
+        ("ppo-kl", 100.0),
+        ("ppo-clip", 100.0),
+        ("ppo-cim", 200.0),
+        ("ppo-cim-2", 100.0),
+    ] {
+        runs.extend(seeds_around("halfcheetah", algo, centre));
+    }
+    runs.push(common::finished_run(
+        "halfcheetah",
+        "ppo-cim-1",
+        0,
+        100.0,
+        1.0,
+    ));
+    // Pusher: only baselines, so no answer.
+    runs.push(common::finished_run("pusher", "random", 0, -150.0, 5.0));
+    runs.sort_by(|a, b| a.key.cmp(&b.key));
+
+    let cells = report::table::Cells::from_runs(runs.iter());
+    let answers = per_task(&cells);
+    let got: Vec<(&str, TaskOutcome, usize, usize)> = answers
+        .iter()
+        .map(|a| (a.task.as_str(), a.outcome, a.wins().count(), a.losses()))
+        .collect();
+    assert_eq!(
+        got,
+        [
+            ("hopper", TaskOutcome::Yes, 1, 2),
+            ("walker2d", TaskOutcome::AllWorse, 0, 6),
+            ("ant", TaskOutcome::No, 0, 2),
+            ("halfcheetah", TaskOutcome::NotTestable, 2, 0),
+        ]
+    );
+    let win = answers[0].wins().next().unwrap();
+    assert_eq!(
+        (win.cim.as_str(), win.reference.as_str()),
+        ("ppo-cim-2", "ppo-kl")
+    );
 }
