@@ -302,11 +302,44 @@ pub struct AnswerStats {
     pub improvements: Vec<Improvement>,
     /// Per task, whether a CIM variant beats a reference.
     pub per_task: Vec<TaskAnswer>,
+    /// The aggregate and P(X > Y) over the paper's six tasks alone, when the cells hold other tasks too.
+    pub paper_tasks: Option<Aggregate>,
+}
+
+/// The normalised aggregate and the probabilities of improvement over one set of tasks.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Aggregate {
+    /// One per trained algorithm with a normalised run.
+    pub scores: Vec<NormalisedScores>,
+    /// Every CIM variant against every reference.
+    pub improvements: Vec<Improvement>,
 }
 
 /// The answer page's statistics of one profile's cells.
 pub fn compute(cells: &Cells, bootstrap: &Bootstrap) -> AnswerStats {
-    let normalisers: Vec<TaskNormaliser> = cells
+    let normalisers = task_normalisers(cells);
+    let all = aggregate(cells, &normalisers, bootstrap);
+    let is_paper_task = |t: &str| paper::PAPER_TASKS.contains(&t);
+    let paper_tasks = cells.tasks.iter().any(|t| !is_paper_task(t)).then(|| {
+        let kept: Vec<TaskNormaliser> = normalisers
+            .iter()
+            .filter(|n| is_paper_task(&n.task))
+            .cloned()
+            .collect();
+        aggregate(&cells.only_tasks(is_paper_task), &kept, bootstrap)
+    });
+    AnswerStats {
+        normalisers,
+        scores: all.scores,
+        improvements: all.improvements,
+        per_task: per_task(cells),
+        paper_tasks,
+    }
+}
+
+/// Every task's baselines and normaliser, in the cells' order.
+fn task_normalisers(cells: &Cells) -> Vec<TaskNormaliser> {
+    cells
         .tasks
         .iter()
         .map(|task| {
@@ -321,7 +354,11 @@ pub fn compute(cells: &Cells, bootstrap: &Bootstrap) -> AnswerStats {
                 ),
             }
         })
-        .collect();
+        .collect()
+}
+
+/// The normalised aggregate and P(X > Y) over the tasks of `cells` (`normalisers`: theirs).
+fn aggregate(cells: &Cells, normalisers: &[TaskNormaliser], bootstrap: &Bootstrap) -> Aggregate {
     let normalised = |algo: &str| -> Vec<Vec<f64>> {
         normalisers
             .iter()
@@ -377,11 +414,9 @@ pub fn compute(cells: &Cells, bootstrap: &Bootstrap) -> AnswerStats {
             });
         }
     }
-    AnswerStats {
-        normalisers,
+    Aggregate {
         scores,
         improvements,
-        per_task: per_task(cells),
     }
 }
 
@@ -504,7 +539,8 @@ fn per_task_table(cells: &Cells, answers: &[TaskAnswer]) -> Table<6> {
     table
 }
 
-/// `answer.csv`'s table: the normalised IQMs with an interval, then the probabilities of improvement with one.
+/// `answer.csv`'s table: the normalised IQMs with an interval, then the probabilities of improvement with one; then,
+/// when the cells hold tasks beyond the paper's six, the same over those six (`…_paper_tasks`).
 fn csv_table(a: &AnswerStats) -> Table<7> {
     let mut table = Table::new([
         "statistic",
@@ -515,10 +551,24 @@ fn csv_table(a: &AnswerStats) -> Table<7> {
         "lower",
         "upper",
     ]);
-    for s in &a.scores {
+    push_aggregate_rows(&mut table, "", &a.scores, &a.improvements);
+    if let Some(p) = &a.paper_tasks {
+        push_aggregate_rows(&mut table, "_paper_tasks", &p.scores, &p.improvements);
+    }
+    table
+}
+
+/// `answer.csv`'s rows of one task set; `suffix` tells the set apart in the `statistic` column.
+fn push_aggregate_rows(
+    table: &mut Table<7>,
+    suffix: &str,
+    scores: &[NormalisedScores],
+    improvements: &[Improvement],
+) {
+    for s in scores {
         if let Ok(i) = &s.iqm {
             table.push([
-                "iqm_normalised".into(),
+                format!("iqm_normalised{suffix}"),
                 s.algo.clone(),
                 String::new(),
                 s.per_task.len().to_string(),
@@ -528,10 +578,10 @@ fn csv_table(a: &AnswerStats) -> Table<7> {
             ]);
         }
     }
-    for p in &a.improvements {
+    for p in improvements {
         if let Some(i) = &p.interval {
             table.push([
-                "probability_of_improvement".into(),
+                format!("probability_of_improvement{suffix}"),
                 p.x.clone(),
                 p.y.clone(),
                 p.tasks.to_string(),
@@ -541,7 +591,6 @@ fn csv_table(a: &AnswerStats) -> Table<7> {
             ]);
         }
     }
-    table
 }
 
 /// The performance-profile figure of the normalised scores, over 201 thresholds from the lower of 0 and the lowest
@@ -614,11 +663,26 @@ pub fn markdown(
     if a.scores.is_empty() {
         let _ = writeln!(md, "\nNo algorithm has a run on a task with a normaliser.");
     }
+    if let Some(p) = &a.paper_tasks {
+        let _ = write!(
+            md,
+            "\n### Over the paper's six tasks alone\n\nThe same aggregate with only the tasks the paper reports, \
+             for comparison with grids of those six.\n\n{}",
+            aggregate_table(&p.scores).markdown()
+        );
+    }
     let _ = write!(
         md,
         "\n## Probability of improvement P(X > Y) (raw scores, per task, averaged over tasks)\n\n{}",
         improvement_table(&a.improvements).markdown()
     );
+    if let Some(p) = &a.paper_tasks {
+        let _ = write!(
+            md,
+            "\n### Over the paper's six tasks alone\n\n{}",
+            improvement_table(&p.improvements).markdown()
+        );
+    }
     let _ = write!(
         md,
         "\n## Per task: does a CIM variant beat {}?\n\nEach CIM variant against each reference, Welch's two-sided \

@@ -94,6 +94,20 @@ impl Cells {
             .unwrap_or_default()
     }
 
+    /// The same cells restricted to the tasks `keep` accepts (the algorithms shown stay as they are).
+    pub fn only_tasks(&self, keep: impl Fn(&str) -> bool) -> Self {
+        Self {
+            tasks: self.tasks.iter().filter(|t| keep(t)).cloned().collect(),
+            algos: self.algos.clone(),
+            map: self
+                .map
+                .iter()
+                .filter(|((t, _), _)| keep(t))
+                .map(|(k, v)| (k.clone(), v.clone()))
+                .collect(),
+        }
+    }
+
     /// The largest number of finished seeds of any cell: what a complete cell is taken to have.
     pub fn max_seeds(&self) -> usize {
         self.map.values().map(Cell::n).max().unwrap_or(0)

@@ -456,17 +456,28 @@ fn claims_fig4(shares: &[ShareSummary]) -> Vec<Claim> {
     let find = |task: &str| shares.iter().find(|s| s.task == task);
     let statement =
         "ΔD_KL occupies over 90 % of |surrogate| + |ΔD_KL| during PPO-KL training in all six tasks";
-    let listing: Vec<String> = shares
+    let describe = |s: &ShareSummary| {
+        format!(
+            "{} {:.1} % (lowest seed {:.1} %)",
+            s.task,
+            100.0 * s.mean_share,
+            100.0 * s.min_seed_share
+        )
+    };
+    // The claim is about the paper's six tasks; a suite's other tasks are shown apart, outside the verdict.
+    let (paper_shares, other_shares): (Vec<&ShareSummary>, Vec<&ShareSummary>) = shares
         .iter()
-        .map(|s| {
-            format!(
-                "{} {:.1} % (lowest seed {:.1} %)",
-                s.task,
-                100.0 * s.mean_share,
-                100.0 * s.min_seed_share
-            )
-        })
-        .collect();
+        .partition(|s| PAPER_TASKS.contains(&s.task.as_str()));
+    let listing: Vec<String> = paper_shares.iter().map(|s| describe(s)).collect();
+    let others = if other_shares.is_empty() {
+        String::new()
+    } else {
+        let other: Vec<String> = other_shares.iter().map(|s| describe(s)).collect();
+        format!(
+            " Beyond the paper's six tasks (not part of the claim): {}.",
+            other.join(", ")
+        )
+    };
     let absent: Vec<&str> = PAPER_TASKS
         .iter()
         .copied()
@@ -484,7 +495,7 @@ fn claims_fig4(shares: &[ShareSummary]) -> Vec<Claim> {
             statement: statement.into(),
             verdict,
             evidence: format!(
-                "Mean over seeds of each seed's mean share over updates: {}.",
+                "Mean over seeds of each seed's mean share over updates: {}.{others}",
                 listing.join(", ")
             ),
         }
@@ -932,6 +943,33 @@ mod tests {
         assert_eq!(
             (claims[0].verdict, claims[1].verdict),
             (NotTestable, NotTestable)
+        );
+    }
+
+    #[test]
+    fn fig4_judges_the_papers_six_and_lists_other_tasks_apart() {
+        // A suite task far below 90 % must neither turn the verdict nor enter the six tasks' listing.
+        let mut suite = shares([0.95; 6]);
+        suite.push(ShareSummary {
+            task: "halfcheetah".into(),
+            seeds: 4,
+            updates: 100,
+            mean_share: 0.01,
+            min_seed_share: 0.005,
+            above_90: 0.0,
+        });
+        let claim = &claims_fig4(&suite)[0];
+        assert_eq!(claim.verdict, Verdict::Supported);
+        let (six, beyond) = claim
+            .evidence
+            .split_once(" Beyond the paper's six tasks (not part of the claim): ")
+            .expect("the other task is listed apart");
+        assert!(!six.contains("halfcheetah"), "{six}");
+        assert_eq!(beyond, "halfcheetah 1.0 % (lowest seed 0.5 %).");
+        assert!(
+            !claims_fig4(&shares([0.95; 6]))[0]
+                .evidence
+                .contains("Beyond")
         );
     }
 

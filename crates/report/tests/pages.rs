@@ -273,3 +273,59 @@ fn per_task_answers_cover_each_outcome() {
         ("ppo-cim-2", "ppo-kl")
     );
 }
+
+#[test]
+fn a_suite_beyond_the_papers_tasks_also_aggregates_the_six_alone() {
+    use report::answer::{compute, csv};
+    let mut runs = Vec::new();
+    // Hopper (a paper task) and HalfCheetah (not one), each with both baselines 0 and 100 apart.
+    for task in ["hopper", "halfcheetah"] {
+        runs.push(common::finished_run(task, "random", 0, 0.0, 1.0));
+        runs.push(common::finished_run(task, "zero", 0, 100.0, 1.0));
+    }
+    // PPO-KL scores 1 baseline range on Hopper and 3 on HalfCheetah; PPO-CIM half of that.
+    runs.extend(seeds_around("hopper", "ppo-kl", 100.0));
+    runs.extend(seeds_around("halfcheetah", "ppo-kl", 300.0));
+    runs.extend(seeds_around("hopper", "ppo-cim", 50.0));
+    runs.extend(seeds_around("halfcheetah", "ppo-cim", 150.0));
+    runs.sort_by(|a, b| a.key.cmp(&b.key));
+    let cells = report::table::Cells::from_runs(runs.iter());
+    let bootstrap = stats::Bootstrap::new(200, 0.95, 0).unwrap();
+
+    let suite = compute(&cells, &bootstrap);
+    let kl = |scores: &[report::answer::NormalisedScores]| {
+        let s = scores.iter().find(|s| s.algo == "ppo-kl").unwrap();
+        (s.per_task.len(), s.mean)
+    };
+    // Both tasks pooled: mean of 1.0 ± 0.0015 and 3.0 ± 0.0015 is 2 (tolerance: float rounding only).
+    let (tasks, mean) = kl(&suite.scores);
+    assert_eq!(tasks, 2);
+    assert!((mean - 2.0).abs() < 1e-12, "{mean}");
+    let six = suite
+        .paper_tasks
+        .as_ref()
+        .expect("HalfCheetah is beyond the paper's six");
+    let (tasks, mean) = kl(&six.scores);
+    assert_eq!(tasks, 1);
+    assert!((mean - 1.0).abs() < 1e-12, "{mean}");
+    let improvement = six
+        .improvements
+        .iter()
+        .find(|i| i.x == "ppo-cim" && i.y == "ppo-kl");
+    assert_eq!(improvement.map(|i| i.tasks), Some(1));
+    let text = csv(&suite);
+    assert!(text.contains("\niqm_normalised,ppo-kl,,2,"), "{text}");
+    assert!(
+        text.contains("\niqm_normalised_paper_tasks,ppo-kl,,1,"),
+        "{text}"
+    );
+    assert!(
+        text.contains("\nprobability_of_improvement_paper_tasks,ppo-cim,ppo-kl,1,"),
+        "{text}"
+    );
+
+    // The paper's tasks alone: no second aggregate.
+    let hopper_only = cells.only_tasks(|t| t == "hopper");
+    assert_eq!(hopper_only.tasks, ["hopper"]);
+    assert!(compute(&hopper_only, &bootstrap).paper_tasks.is_none());
+}
