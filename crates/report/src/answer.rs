@@ -23,6 +23,17 @@
 //! **Performance profile**: for each threshold τ, the fraction of an algorithm's runs whose normalised score exceeds τ,
 //! averaged over tasks (each task weighs the same whatever its number of seeds).
 //!
+//! **Scaled to the best** ([`best_normalisers`]): the same aggregate with each task mapped to
+//! `(score − worse baseline) / (best − worse baseline)`, where `best` is the highest mean over seeds of any trained
+//! algorithm on that task in this grid. The baselines' range is the right unit where both baselines do something,
+//! but where both fail at once (InvertedPendulum's random and zero-action policies balance for 6 and 25 steps, a
+//! trained one for all 1,000) it makes that task's scores 50–200 "ranges" while Reacher's stay near 1, and a pooled
+//! IQM then ranks algorithms by those tasks alone. Scaled to the best, each task's leader is at 1 and every task
+//! spans the same interval, whatever its units (HumanoidStandup's returns are near 10⁵). The upper anchor is an
+//! estimate from the same runs, so this scale ranks the algorithms of one grid against each other, not against an
+//! outside reference. A task is left out when no algorithm's mean is above the worse baseline by more than 1 % of
+//! their size.
+//!
 //! **Per task** ([`TaskAnswer`]): does any CIM variant beat a reference on this task? Every CIM variant is tested
 //! against every reference with Welch's two-sided t-test over the per-seed means at [`ALPHA`], no
 //! multiple-comparison correction (as in `stats.md`). The answer is *yes* when some variant is significantly above
@@ -304,6 +315,10 @@ pub struct AnswerStats {
     pub per_task: Vec<TaskAnswer>,
     /// The aggregate and P(X > Y) over the paper's six tasks alone, when the cells hold other tasks too.
     pub paper_tasks: Option<Aggregate>,
+    /// Per task, the scale from the worse baseline to the best trained algorithm's mean.
+    pub best_normalisers: Vec<TaskNormaliser>,
+    /// The aggregate on that scale.
+    pub best_scaled: Vec<NormalisedScores>,
 }
 
 /// The normalised aggregate and the probabilities of improvement over one set of tasks.
@@ -315,9 +330,49 @@ pub struct Aggregate {
     pub improvements: Vec<Improvement>,
 }
 
+/// Each task scaled from its worse baseline to its best trained algorithm's mean (see the module docs), beside the
+/// baseline normalisers it starts from.
+pub fn best_normalisers(cells: &Cells, baseline: &[TaskNormaliser]) -> Vec<TaskNormaliser> {
+    baseline
+        .iter()
+        .map(|n| {
+            let best = cells
+                .algos
+                .iter()
+                .filter(|a| !BASELINES.contains(&a.as_str()))
+                .filter_map(|a| cells.get(&n.task, a).mean())
+                .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))));
+            let normaliser = match (n.random.zip(n.zero), best) {
+                (None, _) => Normaliser::Degenerate(
+                    "a baseline (random or zero action) has no finished run".into(),
+                ),
+                (Some(_), None) => Normaliser::Degenerate("no trained algorithm has a finished run".into()),
+                (Some((r, z)), Some(best)) => {
+                    let lower = r.min(z);
+                    let floor = (0.01 * lower.abs().max(best.abs())).max(1e-9);
+                    if best - lower < floor {
+                        Normaliser::Degenerate(format!(
+                            "no algorithm's mean is above the worse baseline (best {best:.3}, worse baseline \
+                             {lower:.3}: less than {floor:.3} apart)"
+                        ))
+                    } else {
+                        Normaliser::Range { lower, upper: best }
+                    }
+                }
+            };
+            TaskNormaliser {
+                normaliser,
+                ..n.clone()
+            }
+        })
+        .collect()
+}
+
 /// The answer page's statistics of one profile's cells.
 pub fn compute(cells: &Cells, bootstrap: &Bootstrap) -> AnswerStats {
     let normalisers = task_normalisers(cells);
+    let best = best_normalisers(cells, &normalisers);
+    let best_scaled = normalised_scores(cells, &best, bootstrap);
     let all = aggregate(cells, &normalisers, bootstrap);
     let is_paper_task = |t: &str| paper::PAPER_TASKS.contains(&t);
     let paper_tasks = cells.tasks.iter().any(|t| !is_paper_task(t)).then(|| {
@@ -334,6 +389,8 @@ pub fn compute(cells: &Cells, bootstrap: &Bootstrap) -> AnswerStats {
         improvements: all.improvements,
         per_task: per_task(cells),
         paper_tasks,
+        best_normalisers: best,
+        best_scaled,
     }
 }
 
@@ -359,6 +416,18 @@ fn task_normalisers(cells: &Cells) -> Vec<TaskNormaliser> {
 
 /// The normalised aggregate and P(X > Y) over the tasks of `cells` (`normalisers`: theirs).
 fn aggregate(cells: &Cells, normalisers: &[TaskNormaliser], bootstrap: &Bootstrap) -> Aggregate {
+    Aggregate {
+        scores: normalised_scores(cells, normalisers, bootstrap),
+        improvements: improvements(cells, bootstrap),
+    }
+}
+
+/// Every trained algorithm's normalised scores under `normalisers`, with their IQM interval.
+fn normalised_scores(
+    cells: &Cells,
+    normalisers: &[TaskNormaliser],
+    bootstrap: &Bootstrap,
+) -> Vec<NormalisedScores> {
     let normalised = |algo: &str| -> Vec<Vec<f64>> {
         normalisers
             .iter()
@@ -373,7 +442,7 @@ fn aggregate(cells: &Cells, normalisers: &[TaskNormaliser], bootstrap: &Bootstra
             })
             .collect()
     };
-    let scores = cells
+    cells
         .algos
         .iter()
         .filter(|a| !BASELINES.contains(&a.as_str()))
@@ -392,7 +461,11 @@ fn aggregate(cells: &Cells, normalisers: &[TaskNormaliser], bootstrap: &Bootstra
                 per_task,
             })
         })
-        .collect();
+        .collect()
+}
+
+/// Every CIM variant's P(X > Y) over every reference, on raw scores.
+fn improvements(cells: &Cells, bootstrap: &Bootstrap) -> Vec<Improvement> {
     let mut improvements = Vec::new();
     for x in CIM_ALGOS {
         for y in REFERENCES {
@@ -414,10 +487,7 @@ fn aggregate(cells: &Cells, normalisers: &[TaskNormaliser], bootstrap: &Bootstra
             });
         }
     }
-    Aggregate {
-        scores,
-        improvements,
-    }
+    improvements
 }
 
 fn normaliser_table(normalisers: &[TaskNormaliser]) -> Table<4> {
@@ -434,6 +504,25 @@ fn normaliser_table(normalisers: &[TaskNormaliser]) -> Table<4> {
             show(n.zero),
             text,
         ]);
+    }
+    table
+}
+
+fn best_scale_table(cells: &Cells, normalisers: &[TaskNormaliser]) -> Table<3> {
+    let mut table = Table::new(["Task", "best algorithm", "scale"]);
+    for n in normalisers {
+        let best = cells
+            .algos
+            .iter()
+            .filter(|a| !BASELINES.contains(&a.as_str()))
+            .filter_map(|a| cells.get(&n.task, a).mean().map(|m| (a, m)))
+            .max_by(|x, y| x.1.total_cmp(&y.1))
+            .map_or("—".into(), |(a, _)| paper::algo_label(a));
+        let text = match &n.normaliser {
+            Normaliser::Range { lower, upper } => format!("[{lower:.2}, {upper:.2}]"),
+            Normaliser::Degenerate(why) => format!("left out: {why}"),
+        };
+        table.push([paper::task_label(&n.task), best, text]);
     }
     table
 }
@@ -552,6 +641,7 @@ fn csv_table(a: &AnswerStats) -> Table<7> {
         "upper",
     ]);
     push_aggregate_rows(&mut table, "", &a.scores, &a.improvements);
+    push_aggregate_rows(&mut table, "_best_scaled", &a.best_scaled, &[]);
     if let Some(p) = &a.paper_tasks {
         push_aggregate_rows(&mut table, "_paper_tasks", &p.scores, &p.improvements);
     }
@@ -671,6 +761,15 @@ pub fn markdown(
             aggregate_table(&p.scores).markdown()
         );
     }
+    let _ = write!(
+        md,
+        "\n## Aggregate scaled to each task's best algorithm\n\n0 = the worse baseline, 1 = the highest mean over \
+         seeds of any trained algorithm on the task. Every task spans the same interval, so no task leads the pooled \
+         IQM by its units or by how badly both baselines fail; the top of the scale comes from these runs, so it \
+         ranks this grid's algorithms against each other (see `crates/report/src/answer.rs`).\n\n{}\n{}",
+        best_scale_table(cells, &a.best_normalisers).markdown(),
+        aggregate_table(&a.best_scaled).markdown()
+    );
     let _ = write!(
         md,
         "\n## Probability of improvement P(X > Y) (raw scores, per task, averaged over tasks)\n\n{}",

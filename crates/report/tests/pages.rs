@@ -324,8 +324,60 @@ fn a_suite_beyond_the_papers_tasks_also_aggregates_the_six_alone() {
         "{text}"
     );
 
+    // Scaled to the best: PPO-KL leads both tasks, so its runs sit at 1 ± 0.0015 (HalfCheetah's at 1 ± 0.0005)
+    // and PPO-CIM's at 0.5; the mean over seeds is exactly the anchor (tolerance: float rounding).
+    let best = |algo: &str| {
+        suite
+            .best_scaled
+            .iter()
+            .find(|s| s.algo == algo)
+            .unwrap()
+            .mean
+    };
+    assert!((best("ppo-kl") - 1.0).abs() < 1e-12);
+    assert!((best("ppo-cim") - 0.5).abs() < 1e-12);
+    assert!(
+        text.contains("\niqm_normalised_best_scaled,ppo-cim,,2,"),
+        "{text}"
+    );
+
     // The paper's tasks alone: no second aggregate.
     let hopper_only = cells.only_tasks(|t| t == "hopper");
     assert_eq!(hopper_only.tasks, ["hopper"]);
     assert!(compute(&hopper_only, &bootstrap).paper_tasks.is_none());
+}
+
+#[test]
+fn best_scaling_leaves_out_a_task_no_algorithm_lifts_above_its_worse_baseline() {
+    use report::answer::{Normaliser, best_normalisers, compute};
+    let mut runs = vec![
+        common::finished_run("pusher", "random", 0, -150.0, 5.0),
+        common::finished_run("pusher", "zero", 0, -100.0, 5.0),
+    ];
+    // Every trained mean is below the worse baseline (−150): nothing to scale to.
+    runs.extend(seeds_around("pusher", "ppo-clip", -160.0));
+    let cells = report::table::Cells::from_runs(runs.iter());
+    let bootstrap = stats::Bootstrap::new(100, 0.95, 0).unwrap();
+    let a = compute(&cells, &bootstrap);
+    let scaled = best_normalisers(&cells, &a.normalisers);
+    match &scaled[0].normaliser {
+        Normaliser::Degenerate(why) => {
+            assert!(why.starts_with("no algorithm's mean is above"), "{why}")
+        }
+        other => panic!("expected the task left out, got {other:?}"),
+    }
+    assert!(a.best_scaled.is_empty());
+    // With PPO-KL above it, the scale runs from −150 to PPO-KL's mean over seeds, −50 (tolerance: the rounding of
+    // a four-term mean).
+    runs.extend(seeds_around("pusher", "ppo-kl", -50.0));
+    runs.sort_by(|a, b| a.key.cmp(&b.key));
+    let cells = report::table::Cells::from_runs(runs.iter());
+    let scaled = best_normalisers(&cells, &compute(&cells, &bootstrap).normalisers);
+    match scaled[0].normaliser {
+        Normaliser::Range { lower, upper } => {
+            assert_eq!(lower, -150.0);
+            assert!((upper + 50.0).abs() < 1e-12, "{upper}");
+        }
+        ref other => panic!("expected a range, got {other:?}"),
+    }
 }
