@@ -414,3 +414,21 @@ fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
     let syy: f64 = y.iter().map(|b| (b - my).powi(2)).sum();
     (sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::quantile_sorted;
+
+    #[test]
+    fn quantiles_interpolate_linearly_between_order_statistics() {
+        // NumPy's `np.quantile([0, 10, 20, 40], q)` ("linear"): position q·3, so q = 0.5 → 15, q = 0.25 → 7.5,
+        // q = 0.9 → 20 + 0.7·20 = 34; the ends are the extremes. Exact in binary but for 0.9 (tolerance 1e-12).
+        let sorted = [0.0, 10.0, 20.0, 40.0];
+        assert_eq!(quantile_sorted(&sorted, 0.5), 15.0);
+        assert_eq!(quantile_sorted(&sorted, 0.25), 7.5);
+        assert!((quantile_sorted(&sorted, 0.9) - 34.0).abs() < 1e-12);
+        assert_eq!(quantile_sorted(&sorted, 0.0), 0.0);
+        assert_eq!(quantile_sorted(&sorted, 1.0), 40.0);
+        assert_eq!(quantile_sorted(&[5.0], 0.3), 5.0);
+    }
+}

@@ -39,3 +39,46 @@ fn performance_profile_by_hand() {
     let p = performance_profile(&[&a, &b, &[]], &[0.5, 1.0, -1.0, 2.0]);
     assert_eq!(p, [0.625, 0.375, 1.0, 0.0]);
 }
+
+#[test]
+fn a_task_with_an_empty_side_changes_nothing() {
+    // Such a task has no pair to compare, so it must not enter the estimate nor draw from the resampling stream.
+    let a = ([3.0, 1.0, 4.0], [2.0, 2.5]);
+    let b = ([5.0, 0.5], [4.0, 1.0, 6.0]);
+    let b_boot = Bootstrap::new(500, 0.95, 3).unwrap();
+    let plain: Vec<(&[f64], &[f64])> = vec![(&a.0, &a.1), (&b.0, &b.1)];
+    let interval = probability_of_improvement_interval(&plain, &b_boot);
+    for empty in [(&[][..], &[1.0][..]), (&[1.0, 2.0][..], &[][..])] {
+        let with_empty: Vec<(&[f64], &[f64])> = vec![(&a.0, &a.1), empty, (&b.0, &b.1)];
+        assert_eq!(
+            probability_of_improvement_interval(&with_empty, &b_boot),
+            interval
+        );
+    }
+}
+
+#[test]
+fn interval_ends_are_the_bootstrap_quantiles_of_the_confidence() {
+    // One task: 100 distinct x against one y at their median, so each resample's P(X > Y) is Binomial(100, ½)/100.
+    // Its quartiles are 0.47 and 0.53 (the binomial CDF: F(46) = 0.242, F(47) = 0.309, and symmetrically), so a 50 %
+    // interval is [0.47, 0.53]; tolerance 0.011 is one step of the binomial plus the empirical quantile's noise with
+    // 10,000 resamples. A 90 % interval is wider: its ends are the 5 % and 95 % points, 0.42 and 0.58.
+    let x: Vec<f64> = (0..100).map(f64::from).collect();
+    let y = [49.5];
+    let tasks: Vec<(&[f64], &[f64])> = vec![(&x, &y)];
+    let half =
+        probability_of_improvement_interval(&tasks, &Bootstrap::new(10_000, 0.5, 11).unwrap())
+            .unwrap();
+    assert_eq!(half.estimate, 0.5);
+    assert!(
+        (half.lower - 0.47).abs() <= 0.011 && (half.upper - 0.53).abs() <= 0.011,
+        "{half:?}"
+    );
+    let wide =
+        probability_of_improvement_interval(&tasks, &Bootstrap::new(10_000, 0.9, 11).unwrap())
+            .unwrap();
+    assert!(
+        (wide.lower - 0.42).abs() <= 0.011 && (wide.upper - 0.58).abs() <= 0.011,
+        "{wide:?}"
+    );
+}

@@ -97,3 +97,9 @@ fn bootstrap_resamples_within_each_stratum() {
     assert_eq!(interval.estimate, iqm(&pooled).unwrap());
     assert_eq!(interval.estimate, 51.5);
 }
+
+#[test]
+fn bootstrap_settings_read_back_as_given() {
+    let b = Bootstrap::new(123, 0.9, 42).unwrap();
+    assert_eq!((b.resamples(), b.confidence(), b.seed()), (123, 0.9, 42));
+}

@@ -17,3 +17,17 @@ fn spearman_and_its_permutation_test() {
     assert!(spearman_permutation_p(&actions, &decreasing).unwrap() > 0.99);
     assert_eq!(spearman(&[1.0, 1.0], &[1.0, 2.0]), None);
 }
+
+#[test]
+fn spearman_holds_from_two_values_and_the_exact_test_up_to_eight() {
+    // Two values are the smallest sample with a rank correlation: ±1.
+    assert_eq!(spearman(&[1.0, 2.0], &[3.0, 5.0]), Some(1.0));
+    assert_eq!(spearman(&[1.0, 2.0], &[5.0, 3.0]), Some(-1.0));
+    assert_eq!(spearman(&[1.0], &[1.0]), None);
+    // n = 8 is the largest exact test (8! = 40,320 orderings); one of them reaches ρ = 1: p = 1/40,320.
+    let x: Vec<f64> = (0..8).map(f64::from).collect();
+    let p = spearman_permutation_p(&x, &x).unwrap();
+    assert!((p - 1.0 / 40_320.0).abs() < 1e-15, "p = {p}");
+    let nine: Vec<f64> = (0..9).map(f64::from).collect();
+    assert_eq!(spearman_permutation_p(&nine, &nine), None);
+}

@@ -123,3 +123,14 @@ fn welch_refuses_what_it_cannot_test() {
         Err(StatsError::NonFinite { index: 1, .. })
     ));
 }
+
+#[test]
+fn degrees_of_freedom_outside_zero_to_infinity_are_refused() {
+    // ν must lie in (0, ∞): zero, negative, infinite and NaN degrees of freedom are errors naming `df`.
+    for df in [0.0, -1.0, f64::INFINITY, f64::NAN] {
+        match student_t_cdf(0.5, df) {
+            Err(StatsError::Domain { name: "df", .. }) => {}
+            other => panic!("df = {df}: {other:?}"),
+        }
+    }
+}
