@@ -43,13 +43,18 @@ fn performance_profile_by_hand() {
 #[test]
 fn a_task_with_an_empty_side_changes_nothing() {
     // Such a task has no pair to compare, so it must not enter the estimate nor draw from the resampling stream.
-    let a = ([3.0, 1.0, 4.0], [2.0, 2.5]);
-    let b = ([5.0, 0.5], [4.0, 1.0, 6.0]);
+    // Forty interleaved values a side make the resampled P(X > Y) nearly continuous, so a resampling stream shifted
+    // by even one draw moves the interval's ends (with a few values they would often land on the same order
+    // statistics anyway).
+    let x: Vec<f64> = (0..40).map(|i| f64::from(2 * i)).collect();
+    let y: Vec<f64> = (0..40).map(|i| f64::from(2 * i + 1) - 6.0).collect();
+    let a = (x.as_slice(), y.as_slice());
+    let b = (y.as_slice(), x.as_slice());
     let b_boot = Bootstrap::new(500, 0.95, 3).unwrap();
-    let plain: Vec<(&[f64], &[f64])> = vec![(&a.0, &a.1), (&b.0, &b.1)];
+    let plain: Vec<(&[f64], &[f64])> = vec![(a.0, a.1), (b.0, b.1)];
     let interval = probability_of_improvement_interval(&plain, &b_boot);
     for empty in [(&[][..], &[1.0][..]), (&[1.0, 2.0][..], &[][..])] {
-        let with_empty: Vec<(&[f64], &[f64])> = vec![(&a.0, &a.1), empty, (&b.0, &b.1)];
+        let with_empty: Vec<(&[f64], &[f64])> = vec![(a.0, a.1), empty, (b.0, b.1)];
         assert_eq!(
             probability_of_improvement_interval(&with_empty, &b_boot),
             interval
