@@ -305,6 +305,8 @@ pub fn per_task(cells: &Cells) -> Vec<TaskAnswer> {
 /// Everything the answer page shows but the figure.
 #[derive(Debug, Clone, PartialEq)]
 pub struct AnswerStats {
+    /// Tasks left out of every aggregate because a trained algorithm has fewer seeds there, with the cells short.
+    pub incomplete: Vec<(String, String)>,
     /// One per task, in the cells' order.
     pub normalisers: Vec<TaskNormaliser>,
     /// One per trained algorithm with a normalised run.
@@ -368,22 +370,52 @@ pub fn best_normalisers(cells: &Cells, baseline: &[TaskNormaliser]) -> Vec<TaskN
         .collect()
 }
 
+/// The tasks on which some trained algorithm of the grid has fewer finished seeds than the grid's fullest cell, each
+/// with the cells that fall short ("PPO-CIM 0 of 4"). An aggregate over tasks compares algorithms only on the same
+/// tasks with the same seeds, so these are left out of it; a trained algorithm is one with a finished run anywhere.
+pub fn incomplete_tasks(cells: &Cells) -> Vec<(String, String)> {
+    let full = cells.max_seeds();
+    let trained: Vec<&String> = cells
+        .algos
+        .iter()
+        .filter(|a| !BASELINES.contains(&a.as_str()))
+        .filter(|a| cells.tasks.iter().any(|t| cells.get(t, a).n() > 0))
+        .collect();
+    cells
+        .tasks
+        .iter()
+        .filter_map(|task| {
+            let short: Vec<String> = trained
+                .iter()
+                .filter_map(|a| {
+                    let n = cells.get(task, a).n();
+                    (n < full).then(|| format!("{} {n} of {full}", paper::algo_label(a)))
+                })
+                .collect();
+            (!short.is_empty()).then(|| (task.clone(), short.join(", ")))
+        })
+        .collect()
+}
+
 /// The answer page's statistics of one profile's cells.
 pub fn compute(cells: &Cells, bootstrap: &Bootstrap) -> AnswerStats {
     let normalisers = task_normalisers(cells);
-    let best = best_normalisers(cells, &normalisers);
-    let best_scaled = normalised_scores(cells, &best, bootstrap);
-    let all = aggregate(cells, &normalisers, bootstrap);
+    let incomplete = incomplete_tasks(cells);
+    let complete = |t: &str| !incomplete.iter().any(|(task, _)| task == t);
     let is_paper_task = |t: &str| paper::PAPER_TASKS.contains(&t);
+    let kept = |keep: &dyn Fn(&str) -> bool, from: &[TaskNormaliser]| -> Vec<TaskNormaliser> {
+        from.iter().filter(|n| keep(&n.task)).cloned().collect()
+    };
+    let aggregated = cells.only_tasks(complete);
+    let best = best_normalisers(cells, &normalisers);
+    let best_scaled = normalised_scores(&aggregated, &kept(&complete, &best), bootstrap);
+    let all = aggregate(&aggregated, &kept(&complete, &normalisers), bootstrap);
     let paper_tasks = cells.tasks.iter().any(|t| !is_paper_task(t)).then(|| {
-        let kept: Vec<TaskNormaliser> = normalisers
-            .iter()
-            .filter(|n| is_paper_task(&n.task))
-            .cloned()
-            .collect();
-        aggregate(&cells.only_tasks(is_paper_task), &kept, bootstrap)
+        let six = |t: &str| complete(t) && is_paper_task(t);
+        aggregate(&cells.only_tasks(six), &kept(&six, &normalisers), bootstrap)
     });
     AnswerStats {
+        incomplete,
         normalisers,
         scores: all.scores,
         improvements: all.improvements,
@@ -750,6 +782,18 @@ pub fn markdown(
         "\n## Aggregate over tasks (normalised scores, runs pooled, tasks as strata)\n\n{}",
         aggregate_table(&a.scores).markdown()
     );
+    if !a.incomplete.is_empty() {
+        let listed: Vec<String> = a
+            .incomplete
+            .iter()
+            .map(|(task, short)| format!("{} ({short})", paper::task_label(task)))
+            .collect();
+        let _ = writeln!(
+            md,
+            "\nLeft out of every aggregate on this page, since not every algorithm has all its seeds there: {}.",
+            listed.join("; ")
+        );
+    }
     if a.scores.is_empty() {
         let _ = writeln!(md, "\nNo algorithm has a run on a task with a normaliser.");
     }

@@ -381,3 +381,42 @@ fn best_scaling_leaves_out_a_task_no_algorithm_lifts_above_its_worse_baseline() 
         ref other => panic!("expected a range, got {other:?}"),
     }
 }
+
+#[test]
+fn a_task_missing_seeds_of_some_algorithm_stays_out_of_the_aggregates() {
+    use report::answer::{compute, incomplete_tasks};
+    let mut runs = Vec::new();
+    for task in ["hopper", "humanoidstandup"] {
+        runs.push(common::finished_run(task, "random", 0, 0.0, 1.0));
+        runs.push(common::finished_run(task, "zero", 0, 100.0, 1.0));
+    }
+    runs.extend(seeds_around("hopper", "ppo-kl", 100.0));
+    runs.extend(seeds_around("hopper", "ppo-cim", 50.0));
+    // HumanoidStandup under way: PPO-KL's first seed only, PPO-CIM not started.
+    runs.push(common::finished_run(
+        "humanoidstandup",
+        "ppo-kl",
+        0,
+        5000.0,
+        1.0,
+    ));
+    runs.sort_by(|a, b| a.key.cmp(&b.key));
+    let cells = report::table::Cells::from_runs(runs.iter());
+    assert_eq!(
+        incomplete_tasks(&cells),
+        [(
+            "humanoidstandup".to_string(),
+            "PPO-KL 1 of 4, PPO-CIM 0 of 4".to_string()
+        )]
+    );
+    let a = compute(&cells, &stats::Bootstrap::new(100, 0.95, 0).unwrap());
+    // Only Hopper is aggregated: PPO-KL's normalised mean is 1 (tolerance: float rounding), not pulled up by 50.
+    let kl = a.scores.iter().find(|s| s.algo == "ppo-kl").unwrap();
+    assert_eq!(kl.per_task.len(), 1);
+    assert!((kl.mean - 1.0).abs() < 1e-12, "{}", kl.mean);
+    assert!(a.best_scaled.iter().all(|s| s.per_task.len() == 1));
+    assert!(a.improvements.iter().all(|i| i.tasks <= 1));
+    // The normalisers and the per-task answers still show it.
+    assert_eq!(a.normalisers.len(), 2);
+    assert_eq!(a.per_task.len(), 2);
+}
