@@ -417,7 +417,17 @@ fn pearson(x: &[f64], y: &[f64]) -> Option<f64> {
 
 #[cfg(test)]
 mod tests {
-    use super::quantile_sorted;
+    use super::{average_ranks, quantile_sorted};
+
+    #[test]
+    fn ties_share_the_average_of_their_ranks() {
+        // Ranks from 1; the two 3s hold positions 3 and 4 of the sorted sample, so both get 3.5 (SciPy's
+        // `rankdata(..., method="average")`). Spearman's ρ would not notice ranks shifted or scaled, so they are
+        // pinned here.
+        assert_eq!(average_ranks(&[3.0, 1.0, 3.0, 2.0]), [3.5, 1.0, 3.5, 2.0]);
+        assert_eq!(average_ranks(&[5.0, 5.0, 5.0]), [2.0, 2.0, 2.0]);
+        assert_eq!(average_ranks(&[2.0, -1.0]), [2.0, 1.0]);
+    }
 
     #[test]
     fn quantiles_interpolate_linearly_between_order_statistics() {
