@@ -103,3 +103,14 @@ fn bootstrap_settings_read_back_as_given() {
     let b = Bootstrap::new(123, 0.9, 42).unwrap();
     assert_eq!((b.resamples(), b.confidence(), b.seed()), (123, 0.9, 42));
 }
+
+#[test]
+fn strata_of_two_values_are_enough() {
+    // Two values is the smallest stratum that can vary; one is refused.
+    let b = Bootstrap::new(200, 0.95, 1).unwrap();
+    let i = b.iqm_interval(&[&[1.0, 3.0], &[10.0, 12.0]]).unwrap();
+    // Pooled {1, 3, 10, 12}: the IQM is the mean of the middle two, 6.5.
+    assert_eq!(i.estimate, 6.5);
+    assert!(i.lower <= 6.5 && 6.5 <= i.upper, "{i:?}");
+    assert!(b.iqm_interval(&[&[1.0, 3.0], &[10.0]]).is_err());
+}

@@ -24,6 +24,9 @@ fn spearman_holds_from_two_values_and_the_exact_test_up_to_eight() {
     assert_eq!(spearman(&[1.0, 2.0], &[3.0, 5.0]), Some(1.0));
     assert_eq!(spearman(&[1.0, 2.0], &[5.0, 3.0]), Some(-1.0));
     assert_eq!(spearman(&[1.0], &[1.0]), None);
+    // Samples of different lengths, and a constant second variable (the first's case is above), have no ρ.
+    assert_eq!(spearman(&[1.0, 2.0, 3.0], &[1.0, 2.0]), None);
+    assert_eq!(spearman(&[1.0, 2.0, 3.0], &[4.0, 4.0, 4.0]), None);
     // n = 8 is the largest exact test (8! = 40,320 orderings); one of them reaches ρ = 1: p = 1/40,320.
     let x: Vec<f64> = (0..8).map(f64::from).collect();
     let p = spearman_permutation_p(&x, &x).unwrap();
