@@ -126,6 +126,14 @@ impl Normaliser {
         Self::Range { lower, upper }
     }
 
+    /// The table cell: the range, or why the task is left out.
+    fn describe(&self) -> String {
+        match self {
+            Self::Range { lower, upper } => format!("[{lower:.2}, {upper:.2}]"),
+            Self::Degenerate(why) => format!("left out: {why}"),
+        }
+    }
+
     /// The normalised score, if the task has a normaliser.
     pub fn apply(&self, x: f64) -> Option<f64> {
         match self {
@@ -332,18 +340,23 @@ pub struct Aggregate {
     pub improvements: Vec<Improvement>,
 }
 
+/// The trained algorithm with the highest mean over seeds on `task`, and that mean.
+fn best_mean<'a>(cells: &'a Cells, task: &str) -> Option<(&'a str, f64)> {
+    cells
+        .algos
+        .iter()
+        .filter(|a| !BASELINES.contains(&a.as_str()))
+        .filter_map(|a| cells.get(task, a).mean().map(|m| (a.as_str(), m)))
+        .max_by(|x, y| x.1.total_cmp(&y.1))
+}
+
 /// Each task scaled from its worse baseline to its best trained algorithm's mean (see the module docs), beside the
 /// baseline normalisers it starts from.
 pub fn best_normalisers(cells: &Cells, baseline: &[TaskNormaliser]) -> Vec<TaskNormaliser> {
     baseline
         .iter()
         .map(|n| {
-            let best = cells
-                .algos
-                .iter()
-                .filter(|a| !BASELINES.contains(&a.as_str()))
-                .filter_map(|a| cells.get(&n.task, a).mean())
-                .fold(None, |m: Option<f64>, x| Some(m.map_or(x, |m| m.max(x))));
+            let best = best_mean(cells, &n.task).map(|(_, mean)| mean);
             let normaliser = match (n.random.zip(n.zero), best) {
                 (None, _) => Normaliser::Degenerate(
                     "a baseline (random or zero action) has no finished run".into(),
@@ -526,15 +539,11 @@ fn normaliser_table(normalisers: &[TaskNormaliser]) -> Table<4> {
     let mut table = Table::new(["Task", "random", "zero", "normaliser"]);
     let show = |v: Option<f64>| v.map_or("—".into(), |v| format!("{v:.2}"));
     for n in normalisers {
-        let text = match &n.normaliser {
-            Normaliser::Range { lower, upper } => format!("[{lower:.2}, {upper:.2}]"),
-            Normaliser::Degenerate(why) => format!("left out: {why}"),
-        };
         table.push([
             paper::task_label(&n.task).to_string(),
             show(n.random),
             show(n.zero),
-            text,
+            n.normaliser.describe(),
         ]);
     }
     table
@@ -543,18 +552,8 @@ fn normaliser_table(normalisers: &[TaskNormaliser]) -> Table<4> {
 fn best_scale_table(cells: &Cells, normalisers: &[TaskNormaliser]) -> Table<3> {
     let mut table = Table::new(["Task", "best algorithm", "scale"]);
     for n in normalisers {
-        let best = cells
-            .algos
-            .iter()
-            .filter(|a| !BASELINES.contains(&a.as_str()))
-            .filter_map(|a| cells.get(&n.task, a).mean().map(|m| (a, m)))
-            .max_by(|x, y| x.1.total_cmp(&y.1))
-            .map_or("—".into(), |(a, _)| paper::algo_label(a));
-        let text = match &n.normaliser {
-            Normaliser::Range { lower, upper } => format!("[{lower:.2}, {upper:.2}]"),
-            Normaliser::Degenerate(why) => format!("left out: {why}"),
-        };
-        table.push([paper::task_label(&n.task), best, text]);
+        let best = best_mean(cells, &n.task).map_or("—".into(), |(a, _)| paper::algo_label(a));
+        table.push([paper::task_label(&n.task), best, n.normaliser.describe()]);
     }
     table
 }
