@@ -126,3 +126,22 @@ fn every_objective_refuses_gradient_buffers_of_the_wrong_length() {
         call(None).0.unwrap_or_else(|e| panic!("{algo}: {e}"));
     }
 }
+
+/// A checkpoint keeps each objective's state: PPO-KL's β and nothing for the others (their `state()` is empty, and a
+/// resumed run restores exactly what was saved). An objective that saved a value it never reads would still resume,
+/// so this is checked here rather than by the resume tests (cargo-mutants: `state → vec![0.0]` survived them).
+#[test]
+fn only_ppo_kl_keeps_objective_state_in_a_checkpoint() {
+    for &algo in Algo::ALL {
+        let config = agents::run::resolve_config("modern", "pendulum", algo, 0, None, &[]).unwrap();
+        let objective = algo
+            .build_objective(&config.clip, &config.kl, &config.cim)
+            .unwrap();
+        let expected = if algo == Algo::PPO_KL {
+            vec![config.kl.beta_init]
+        } else {
+            Vec::new()
+        };
+        assert_eq!(objective.state(), expected, "{algo}");
+    }
+}
