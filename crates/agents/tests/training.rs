@@ -769,3 +769,38 @@ fn contradicting_overrides_and_huge_sizes_are_errors() {
     // The largest accepted networks are far above every profile's.
     resolve(None, &[("policy.hidden", "[2048, 2048]")]).unwrap();
 }
+
+/// KL early stopping (`optim.kl_early_stop`, SB3's `target_kl`): with a target no update reaches, a run equals the
+/// one without early stopping; with a target every update passes after its first epoch, it differs. No profile
+/// turns it on, so nothing else runs this branch (cargo-mutants: inverting its comparison survived).
+#[test]
+fn kl_early_stop_cuts_epochs_only_past_the_target() {
+    let base = [
+        ("run.budget", "1536"),
+        ("update.batch_size", "256"),
+        ("update.minibatch_size", "64"),
+        ("eval.episodes", "1"),
+    ];
+    let run_with = |name: &str, extra: &[(&str, &str)]| {
+        let sets: Vec<(&str, &str)> = base.iter().chain(extra).copied().collect();
+        let dir = tmp(name);
+        run::train(&config("modern", Algo::PPO_CLIP, &sets), &dir, |_| {}).unwrap();
+        let metrics = metrics_without_wall_time(&dir);
+        std::fs::remove_dir_all(&dir).unwrap();
+        metrics
+    };
+    let plain = run_with("kl-stop-off", &[]);
+    let never = run_with(
+        "kl-stop-never",
+        &[("optim.kl_early_stop", "true"), ("optim.target_kl", "1e9")],
+    );
+    let always = run_with(
+        "kl-stop-always",
+        &[
+            ("optim.kl_early_stop", "true"),
+            ("optim.target_kl", "1e-12"),
+        ],
+    );
+    assert_eq!(never, plain);
+    assert_ne!(always, plain);
+}
