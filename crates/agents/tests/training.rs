@@ -775,12 +775,7 @@ fn contradicting_overrides_and_huge_sizes_are_errors() {
 /// turns it on, so nothing else runs this branch (cargo-mutants: inverting its comparison survived).
 #[test]
 fn kl_early_stop_cuts_epochs_only_past_the_target() {
-    let base = [
-        ("run.budget", "1536"),
-        ("update.batch_size", "256"),
-        ("update.minibatch_size", "64"),
-        ("eval.episodes", "1"),
-    ];
+    let base = short_run("modern");
     let run_with = |name: &str, extra: &[(&str, &str)]| {
         let sets: Vec<(&str, &str)> = base.iter().chain(extra).copied().collect();
         let dir = tmp(name);

@@ -104,18 +104,24 @@ impl BaselineScore {
     }
 }
 
+/// Why a task without both baselines has no normaliser, on either scale.
+const NO_BASELINE: &str = "a baseline (random or zero action) has no finished run";
+
+/// The smallest range either scale divides by: 1 % of the larger end's size, and never below 10⁻⁹.
+fn relative_floor(lower: f64, upper: f64) -> f64 {
+    (0.01 * lower.abs().max(upper.abs())).max(1e-9)
+}
+
 impl Normaliser {
     /// From the two baselines' evaluations (see the module docs for the degenerate case).
     pub fn from_baselines(random: Option<BaselineScore>, zero: Option<BaselineScore>) -> Self {
         let (Some(rs), Some(zs)) = (random, zero) else {
-            return Self::Degenerate(
-                "a baseline (random or zero action) has no finished run".into(),
-            );
+            return Self::Degenerate(NO_BASELINE.into());
         };
         let (r, z) = (rs.mean, zs.mean);
         let (lower, upper) = (r.min(z), r.max(z));
         let noise = 1.96 * (rs.variance_of_mean() + zs.variance_of_mean()).sqrt();
-        let floor = (0.01 * lower.abs().max(upper.abs())).max(1e-9).max(noise);
+        let floor = relative_floor(lower, upper).max(noise);
         if upper - lower < floor {
             return Self::Degenerate(format!(
                 "the baselines are indistinguishable (random {r:.3}, zero {z:.3}: range {:.3} < {floor:.3}, the \
@@ -273,7 +279,8 @@ pub fn per_task(cells: &Cells) -> Vec<TaskAnswer> {
         .iter()
         .filter(|task| {
             CIM_ALGOS.iter().chain(REFERENCES.iter()).any(|a| {
-                cells.get(task, a).n() > 0 || !cells.get(task, a).unfinished_seeds.is_empty()
+                let cell = cells.get(task, a);
+                cell.n() > 0 || !cell.unfinished_seeds.is_empty()
             })
         })
         .map(|task| {
@@ -291,21 +298,26 @@ pub fn per_task(cells: &Cells) -> Vec<TaskAnswer> {
                 .iter()
                 .chain(REFERENCES.iter())
                 .all(|a| cells.get(task, a).n() >= 2);
-            let answer = TaskAnswer {
-                task: task.clone(),
-                pairs,
-                outcome: TaskOutcome::No,
-            };
             let outcome = if !testable {
                 TaskOutcome::NotTestable
-            } else if answer.wins().next().is_some() {
+            } else if pairs
+                .iter()
+                .any(|p| p.significant_direction() == Some(true))
+            {
                 TaskOutcome::Yes
-            } else if answer.losses() == answer.pairs.len() {
+            } else if pairs
+                .iter()
+                .all(|p| p.significant_direction() == Some(false))
+            {
                 TaskOutcome::AllWorse
             } else {
                 TaskOutcome::No
             };
-            TaskAnswer { outcome, ..answer }
+            TaskAnswer {
+                task: task.clone(),
+                pairs,
+                outcome,
+            }
         })
         .collect()
 }
@@ -358,13 +370,11 @@ pub fn best_normalisers(cells: &Cells, baseline: &[TaskNormaliser]) -> Vec<TaskN
         .map(|n| {
             let best = best_mean(cells, &n.task).map(|(_, mean)| mean);
             let normaliser = match (n.random.zip(n.zero), best) {
-                (None, _) => Normaliser::Degenerate(
-                    "a baseline (random or zero action) has no finished run".into(),
-                ),
+                (None, _) => Normaliser::Degenerate(NO_BASELINE.into()),
                 (Some(_), None) => Normaliser::Degenerate("no trained algorithm has a finished run".into()),
                 (Some((r, z)), Some(best)) => {
                     let lower = r.min(z);
-                    let floor = (0.01 * lower.abs().max(best.abs())).max(1e-9);
+                    let floor = relative_floor(lower, best);
                     if best - lower < floor {
                         Normaliser::Degenerate(format!(
                             "no algorithm's mean is above the worse baseline (best {best:.3}, worse baseline \

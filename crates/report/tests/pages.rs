@@ -198,49 +198,61 @@ fn seeds_around(task: &str, algo: &str, centre: f64) -> Vec<report::load::Run> {
         .collect()
 }
 
+/// `seeds_around` for each (algorithm, centre) of one task.
+fn task_cells(task: &str, centres: &[(&str, f64)]) -> Vec<report::load::Run> {
+    centres
+        .iter()
+        .flat_map(|(algo, centre)| seeds_around(task, algo, *centre))
+        .collect()
+}
+
 #[test]
 fn per_task_answers_cover_each_outcome() {
     use report::answer::{TaskOutcome, per_task};
     let mut runs = Vec::new();
     // Hopper: PPO-CIM-2 is 10 above PPO-KL (significant) and level with PPO-Clip → yes, one win.
-    for (algo, centre) in [
-        ("ppo-kl", 100.0),
-        ("ppo-clip", 110.0),
-        ("ppo-cim", 100.0),
-        ("ppo-cim-1", 100.0),
-        ("ppo-cim-2", 110.05),
-    ] {
-        runs.extend(seeds_around("hopper", algo, centre));
-    }
+    runs.extend(task_cells(
+        "hopper",
+        &[
+            ("ppo-kl", 100.0),
+            ("ppo-clip", 110.0),
+            ("ppo-cim", 100.0),
+            ("ppo-cim-1", 100.0),
+            ("ppo-cim-2", 110.05),
+        ],
+    ));
     // Walker2d: every CIM variant 50 below both references → no, all six comparisons significantly worse.
-    for (algo, centre) in [
-        ("ppo-kl", 100.0),
-        ("ppo-clip", 100.0),
-        ("ppo-cim", 50.0),
-        ("ppo-cim-1", 50.0),
-        ("ppo-cim-2", 50.0),
-    ] {
-        runs.extend(seeds_around("walker2d", algo, centre));
-    }
+    runs.extend(task_cells(
+        "walker2d",
+        &[
+            ("ppo-kl", 100.0),
+            ("ppo-clip", 100.0),
+            ("ppo-cim", 50.0),
+            ("ppo-cim-1", 50.0),
+            ("ppo-cim-2", 50.0),
+        ],
+    ));
     // Ant: level everywhere but PPO-CIM, 10 below → no, two of six significantly worse.
-    for (algo, centre) in [
-        ("ppo-kl", 100.0),
-        ("ppo-clip", 100.0),
-        ("ppo-cim", 90.0),
-        ("ppo-cim-1", 100.05),
-        ("ppo-cim-2", 99.95),
-    ] {
-        runs.extend(seeds_around("ant", algo, centre));
-    }
+    runs.extend(task_cells(
+        "ant",
+        &[
+            ("ppo-kl", 100.0),
+            ("ppo-clip", 100.0),
+            ("ppo-cim", 90.0),
+            ("ppo-cim-1", 100.05),
+            ("ppo-cim-2", 99.95),
+        ],
+    ));
     // HalfCheetah: PPO-CIM-1 has one seed → not testable, even though the others differ.
-    for (algo, centre) in [
-        ("ppo-kl", 100.0),
-        ("ppo-clip", 100.0),
-        ("ppo-cim", 200.0),
-        ("ppo-cim-2", 100.0),
-    ] {
-        runs.extend(seeds_around("halfcheetah", algo, centre));
-    }
+    runs.extend(task_cells(
+        "halfcheetah",
+        &[
+            ("ppo-kl", 100.0),
+            ("ppo-clip", 100.0),
+            ("ppo-cim", 200.0),
+            ("ppo-cim-2", 100.0),
+        ],
+    ));
     runs.push(common::finished_run(
         "halfcheetah",
         "ppo-cim-1",
