@@ -217,10 +217,29 @@ pub fn first_line(
         String::new()
     };
     if records.is_empty() {
+        // Other seeds of the same cells may still be committed (a grid extended by seeds): their mean cost weighs
+        // those runs, so only the rest rests on the priors.
+        let from_cells = pending
+            .iter()
+            .filter(|c| c.source() == crate::eta::Source::CellMean)
+            .count();
+        if from_cells == 0 {
+            return format!(
+                "no committed record of these runs under {}, so the ETA uses the built-in per-step priors, scaled \
+                 by this machine's measured speed",
+                root.display()
+            );
+        }
         return format!(
-            "no committed record of these runs under {}, so the ETA uses the built-in per-step priors, scaled by \
-             this machine's measured speed",
-            root.display()
+            "no committed record of these runs under {}; the ETA weighs {from_cells} of the {} runs to train by the \
+             mean committed cost of other seeds of their cells{}, scaled by this machine's measured speed",
+            root.display(),
+            pending.len(),
+            if fallback > 0 {
+                format!(" and {fallback} by the built-in per-step priors")
+            } else {
+                String::new()
+            }
         );
     }
     let cpu: Vec<f64> = records.iter().filter_map(|r| r.info.cpu_time_s).collect();

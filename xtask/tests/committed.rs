@@ -71,6 +71,26 @@ fn a_second_grid_is_checked_against_the_first_and_a_difference_is_named_not_fata
         "{report}"
     );
 
+    // A third seed has no record of its own, but its cell's two committed seeds weigh its ETA, and the first line
+    // says so rather than claiming the built-in priors.
+    let mut args = grid(&dir.join("third"), &first);
+    let seeds = args
+        .iter()
+        .position(|a| a == "0,1")
+        .expect("the seeds argument");
+    args[seeds] = "2".into();
+    args.extend(["--no-baselines".to_owned(), "--no-report".to_owned()]);
+    let out = run_ok(xtask().args(args));
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let line = stdout
+        .lines()
+        .find(|l| l.contains("no committed record of these runs"))
+        .unwrap_or_default();
+    assert!(
+        line.contains("weighs 1 of the 1 runs to train by the mean committed cost of other seeds of their cells"),
+        "{line}"
+    );
+
     // Flip the first test episode's return of seed 1 in the first grid's record.
     let record = first.join("paper/pendulum/ppo-clip/seed-1/record.json");
     let mut json: serde_json::Value =

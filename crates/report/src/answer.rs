@@ -858,15 +858,28 @@ pub fn markdown(
         tally(TaskOutcome::AllWorse),
         tally(TaskOutcome::NotTestable)
     );
-    let comparisons: usize = a.per_task.iter().map(|t| t.pairs.len()).sum();
-    let _ = writeln!(
-        md,
-        "Read a lone *yes* with the number of tests: were no CIM variant different from any reference, about {:.1} \
-         of these {comparisons} comparisons would still come out significantly above by chance (each two-sided \
-         test at {ALPHA} errs in that direction with probability {}).",
-        comparisons as f64 * ALPHA / 2.0,
-        ALPHA / 2.0
-    );
+    // Only the pairs that have a test can come out significant, so only they count towards the chance rate.
+    let comparisons = a
+        .per_task
+        .iter()
+        .flat_map(|t| &t.pairs)
+        .filter(|p| p.test.is_ok())
+        .count();
+    if comparisons == 0 {
+        let _ = writeln!(
+            md,
+            "No comparison could be tested: a test needs at least two finished seeds of both algorithms."
+        );
+    } else {
+        let _ = writeln!(
+            md,
+            "Read a lone *yes* with the number of tests: were no CIM variant different from any reference, about \
+             {:.1} of these {comparisons} tested comparisons would still come out significantly above by chance \
+             (each two-sided test at {ALPHA} errs in that direction with probability {}).",
+            comparisons as f64 * ALPHA / 2.0,
+            ALPHA / 2.0
+        );
+    }
     match figure {
         None => {
             let _ = writeln!(md, "\nNo task could be normalised: no performance profile.");

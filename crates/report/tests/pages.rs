@@ -284,6 +284,16 @@ fn per_task_answers_cover_each_outcome() {
         (win.cim.as_str(), win.reference.as_str()),
         ("ppo-cim-2", "ppo-kl")
     );
+
+    // The chance rate counts only comparisons that have a test: 6 on each of Hopper, Walker2d and Ant, 4 on
+    // HalfCheetah (PPO-CIM-1's two have none), so 22 of the 24 pairs, and 22 × 0.025 = 0.55 expected by chance.
+    let bootstrap = stats::Bootstrap::new(100, 0.95, 0).unwrap();
+    let stats = report::answer::compute(&cells, &bootstrap);
+    let page = report::answer::markdown("modern", &cells, &stats, &bootstrap, Path::new("."), None);
+    assert!(
+        page.contains("about 0.6 of these 22 tested comparisons"),
+        "{page}"
+    );
 }
 
 #[test]
@@ -431,4 +441,24 @@ fn a_task_missing_seeds_of_some_algorithm_stays_out_of_the_aggregates() {
     // The normalisers and the per-task answers still show it.
     assert_eq!(a.normalisers.len(), 2);
     assert_eq!(a.per_task.len(), 2);
+}
+
+/// One seed per cell (the `quick` grid's shape): no pair has a test, and the page says so instead of a chance rate
+/// over zero comparisons.
+#[test]
+fn a_grid_of_single_seeds_states_that_nothing_was_tested() {
+    let mut runs: Vec<report::load::Run> =
+        ["ppo-kl", "ppo-clip", "ppo-cim", "ppo-cim-1", "ppo-cim-2"]
+            .iter()
+            .map(|algo| common::finished_run("hopper", algo, 0, 100.0, 1.0))
+            .collect();
+    runs.sort_by(|a, b| a.key.cmp(&b.key));
+    let cells = report::table::Cells::from_runs(runs.iter());
+    let bootstrap = stats::Bootstrap::new(100, 0.95, 0).unwrap();
+    let stats = report::answer::compute(&cells, &bootstrap);
+    let page = report::answer::markdown("quick", &cells, &stats, &bootstrap, Path::new("."), None);
+    assert!(
+        page.contains("No comparison could be tested") && !page.contains("tested comparisons"),
+        "{page}"
+    );
 }
