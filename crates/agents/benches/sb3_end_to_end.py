@@ -20,7 +20,7 @@ evaluations: ours is the run's own ``eval.json`` (the `modern` profile's 100 mea
 observation statistics, with raw (unnormalised) rewards. Welch's two-sided t-test over the per-seed means (scipy).
 There SB3 steps its environments in a ``DummyVecEnv`` (the same environments in the same order as
 ``SubprocVecEnv``, so the same returns) and ``--parallel`` seeds train at once, one process and one torch thread
-each; its speed is the one-update ``SubprocVecEnv`` figure measured first, on a quiet machine.
+each, so the rates it prints are not the speed comparison: measure that with a run without ``--returns``.
 
 Usage::
 
@@ -34,9 +34,13 @@ import json
 import os
 import platform
 import shutil
+import statistics
 import subprocess
 import tempfile
 import time
+
+# Test episodes of SB3's evaluation with --returns: as many as the `modern` profile's (crates/agents/src/profile.rs).
+EVAL_EPISODES = 100
 
 
 def cpu_model():
@@ -124,7 +128,7 @@ def sb3(task, envs, steps, seed, subprocesses=True, eval_episodes=0):
 
 def _sb3_returns(job):
     task, envs, steps, seed = job
-    return seed, sb3(task, envs, steps, seed, subprocesses=False, eval_episodes=100)
+    return seed, sb3(task, envs, steps, seed, subprocesses=False, eval_episodes=EVAL_EPISODES)
 
 
 def main():
@@ -180,9 +184,8 @@ def main():
     a = [ours_results[s][1] for s in seeds]
     b = [sb3_results[s][1] for s in seeds]
     test = ttest_ind(a, b, equal_var=False)
-    mean = lambda xs: sum(xs) / len(xs)
     print(
-        f"ours {mean(a):,.1f}, SB3 {mean(b):,.1f} over {len(seeds)} seeds; Welch t = {test.statistic:.3f}, "
+        f"ours {statistics.fmean(a):,.1f}, SB3 {statistics.fmean(b):,.1f} over {len(seeds)} seeds; Welch t = {test.statistic:.3f}, "
         f"p = {test.pvalue:.3f}"
     )
 

@@ -106,26 +106,25 @@ def main():
     print(f"CPU: {cpu_model()}, {os.cpu_count()} cores; " + ", ".join(f"{b.name}: MuJoCo {b.version}" for b in builds))
     print("ctypes call overhead: " + ", ".join(f"{b.name} {b.call_overhead() * 1e6:.2f} µs" for b in builds))
     models = args.models.split(",")
-    loaded = {(b.name, m): b.load(os.path.join(args.assets, f"{m}.xml")) for b in builds for m in models}
+    loaded = {(b, m): b.load(os.path.join(args.assets, f"{m}.xml")) for b in builds for m in models}
     best = {key: 0.0 for key in loaded}
     for repeat in range(args.repeats):
         order = builds[repeat % len(builds):] + builds[:repeat % len(builds)]
         for m in models:
             for b in order:
-                model, data = loaded[(b.name, m)]
-                best[(b.name, m)] = max(best[(b.name, m)], b.rate(model, data, args.seconds, args.reset))
-    first = builds[0].name
+                model, data = loaded[(b, m)]
+                best[(b, m)] = max(best[(b, m)], b.rate(model, data, args.seconds, args.reset))
+    first = builds[0]
     print("| model | " + " | ".join(f"{b.name} mj_step/s" for b in builds) + " | "
-          + " | ".join(f"{b.name} / {first}" for b in builds[1:]) + " |")
+          + " | ".join(f"{b.name} / {first.name}" for b in builds[1:]) + " |")
     print("|---|" + "---:|" * (2 * len(builds) - 1))
     for m in models:
-        cells = [f"{best[(b.name, m)]:,.0f}" for b in builds]
-        ratios = [f"{best[(b.name, m)] / best[(first, m)]:.2f}" for b in builds[1:]]
+        cells = [f"{best[(b, m)]:,.0f}" for b in builds]
+        ratios = [f"{best[(b, m)] / best[(first, m)]:.2f}" for b in builds[1:]]
         print(f"| {m} | " + " | ".join(cells + ratios) + " |")
-    for (name, _), (model, data) in loaded.items():
-        lib = next(b for b in builds if b.name == name).lib
-        lib.mj_deleteData(data)
-        lib.mj_deleteModel(model)
+    for (b, _), (model, data) in loaded.items():
+        b.lib.mj_deleteData(data)
+        b.lib.mj_deleteModel(model)
 
 
 if __name__ == "__main__":
