@@ -306,9 +306,10 @@ fn a_png_only_report_writes_and_links_no_svg() {
     }
 }
 
-/// Rebuilds the report of a committed profile folder from its records with the report's default settings (those
-/// the committed files are made with) into `out`, and returns which of `table3.csv` and `stats.csv` differ from the
-/// committed ones; `None` when the folder holds no record.
+/// Rebuilds the report of a committed profile folder from its records with the settings the committed files are made with
+/// (the defaults, PNG figures only) into `out`, and returns which of the committed text files at the folder's top
+/// (every `.md` and `.csv`: Table 3, the statistics, the verdicts, the answer, health, evaluation modes, the report
+/// page) differ from the rebuilt ones; `None` when the folder holds no record.
 fn check_committed(profile_dir: &Path, out: &Path) -> Option<Vec<String>> {
     if !holds_records(profile_dir) {
         return None;
@@ -316,17 +317,32 @@ fn check_committed(profile_dir: &Path, out: &Path) -> Option<Vec<String>> {
     generate(&Options {
         results: vec![profile_dir.to_path_buf()],
         out: Some(out.to_path_buf()),
+        formats: figures::Formats::Png,
         ..Options::default()
     })
     .unwrap();
+    let mut committed: Vec<String> = std::fs::read_dir(profile_dir)
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".md") || n.ends_with(".csv"))
+        .collect();
+    committed.sort();
+    // Table 3 and the statistics are what every profile's report must hold; a folder missing them is not a report.
+    for required in ["table3.csv", "stats.csv", "answer.md"] {
+        assert!(
+            committed.iter().any(|n| n == required),
+            "{}: no committed {required}",
+            profile_dir.display()
+        );
+    }
     Some(
-        ["table3.csv", "stats.csv"]
-            .iter()
+        committed
+            .into_iter()
             .filter(|n| {
                 std::fs::read_to_string(profile_dir.join(n)).ok()
                     != std::fs::read_to_string(out.join(n)).ok()
             })
-            .map(|n| n.to_string())
             .collect(),
     )
 }
@@ -344,8 +360,8 @@ fn holds_records(root: &Path) -> bool {
     false
 }
 
-/// CI: every committed profile under `docs/results/` that holds records reproduces its table3.csv and stats.csv
-/// byte for byte (a profile without records is skipped; the check itself is exercised on a fixture below).
+/// CI: every committed profile under `docs/results/` that holds records reproduces its report's text files (tables,
+/// statistics, verdicts, answer, report page) byte for byte (a profile without records is skipped; the check itself is exercised on a fixture below).
 #[test]
 fn committed_results_are_reproduced_from_their_records() {
     let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results");
@@ -418,12 +434,20 @@ fn the_committed_results_check_works_on_a_fixture() {
     generate(&Options {
         results: vec![profile_dir.clone()],
         out: Some(first.clone()),
+        formats: figures::Formats::Png,
         ..Options::default()
     })
     .unwrap();
-    for name in ["table3.csv", "stats.csv"] {
-        std::fs::copy(first.join(name), profile_dir.join(name)).unwrap();
+    let mut copied = 0;
+    for entry in std::fs::read_dir(&first).unwrap().flatten() {
+        let name = entry.file_name().to_string_lossy().into_owned();
+        if name.ends_with(".md") || name.ends_with(".csv") {
+            std::fs::copy(entry.path(), profile_dir.join(&name)).unwrap();
+            copied += 1;
+        }
     }
+    // Table 3 (md, csv), stats (md, csv), verdicts, answer (md, csv), health, evaluation modes, report page.
+    assert!(copied >= 10, "the report wrote {copied} text files");
     assert_eq!(
         check_committed(&profile_dir, &scratch("fixture-a")),
         Some(Vec::new())
@@ -435,6 +459,14 @@ fn the_committed_results_check_works_on_a_fixture() {
     assert_eq!(
         check_committed(&profile_dir, &scratch("fixture-b")),
         Some(vec!["table3.csv".to_string()])
+    );
+    // So is an edited page that no CSV mirrors.
+    let stats = profile_dir.join("stats.md");
+    let text = std::fs::read_to_string(&stats).unwrap();
+    std::fs::write(&stats, text.replacen("95 % CI", "95 % interval", 1)).unwrap();
+    assert_eq!(
+        check_committed(&profile_dir, &scratch("fixture-d")),
+        Some(vec!["stats.md".to_string(), "table3.csv".to_string()])
     );
     assert_eq!(
         check_committed(&scratch("fixture-empty"), &scratch("fixture-c")),

@@ -293,6 +293,33 @@ mod tests {
         }
     }
 
+    // β_init and d_targ must each be finite and positive: a negative finite value is as wrong as an infinite one
+    // (a negative β rewards moving away from the old policy; a negative target is never reached).
+    #[test]
+    fn beta_init_and_target_must_be_finite_and_positive() {
+        for (beta_init, d_targ, key) in [
+            (-1.0, 0.1, "kl.beta_init"),
+            (0.0, 0.1, "kl.beta_init"),
+            (f64::INFINITY, 0.1, "kl.beta_init"),
+            (f64::NAN, 0.1, "kl.beta_init"),
+            (1.0, -0.1, "kl.d_targ"),
+            (1.0, 0.0, "kl.d_targ"),
+            (1.0, f64::INFINITY, "kl.d_targ"),
+        ] {
+            let config = KlConfig {
+                beta_init,
+                d_targ,
+                ..kl_config(None, None)
+            };
+            let e = config.validate().unwrap_err();
+            assert!(
+                matches!(&e, AgentError::OutOfRange { key: k, .. } if k == key),
+                "β_init {beta_init}, d_targ {d_targ}: {e}"
+            );
+        }
+        assert!(kl_config(None, None).validate().is_ok());
+    }
+
     // The rules as printed (errata §7): the paper and PPO agree below the band and differ above it.
     #[test]
     fn beta_rules_differ_only_where_the_errata_says() {
