@@ -471,11 +471,12 @@ pub fn markdown(profile: &str, s: &Significance, bootstrap: &Bootstrap) -> Strin
     }
 
     let _ = writeln!(md, "## Welch's t-tests on per-seed means\n");
+    let tested = s.comparisons.iter().filter(|c| c.test.is_ok()).count();
     let _ = writeln!(
         md,
         "Two-sided, unequal variances, Welch–Satterthwaite degrees of freedom; Δ = proposed − baseline. \
          With 4 seeds per group, ν is at most 6 and only large, consistent differences reach p < {ALPHA}. \
-         No correction for multiple comparisons is applied (there are up to 36 tests); read the p-values \
+         No correction for multiple comparisons is applied (this page has {tested} tests); read the p-values \
          accordingly.\n"
     );
     md.push_str(&welch_table(&s.comparisons).markdown());
@@ -492,4 +493,35 @@ pub fn csv(profile: &str, s: &Significance) -> String {
 pub fn write(profile: &str, cells: &Cells, bootstrap: &Bootstrap) -> (String, String) {
     let s = compute(cells, bootstrap);
     (markdown(profile, &s, bootstrap), csv(profile, &s))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn comparison(p: f64) -> Comparison {
+        Comparison {
+            task: "hopper".into(),
+            variant: "ppo-cim".into(),
+            baseline: "ppo-kl".into(),
+            n_variant: 4,
+            n_baseline: 4,
+            test: Ok(Welch {
+                t: -2.5,
+                df: 5.5,
+                p,
+                mean_difference: -120.0,
+            }),
+        }
+    }
+
+    // The test is strict, as `answer.rs` and `verdicts.rs` read it: p exactly at α is not significant.
+    #[test]
+    fn the_welch_table_calls_significant_only_p_strictly_below_alpha() {
+        let below = ALPHA - 1e-9;
+        let table = welch_table(&[comparison(below), comparison(ALPHA), comparison(0.5)]);
+        let last: Vec<&str> = table.rows().iter().map(|r| r[8].as_str()).collect();
+        assert_eq!(last, ["yes", "no", "no"]);
+        assert_eq!(table.rows()[0][7], "0.0500", "p printed at 4 decimals");
+    }
 }
