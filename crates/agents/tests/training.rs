@@ -799,3 +799,36 @@ fn kl_early_stop_cuts_epochs_only_past_the_target() {
     assert_eq!(never, plain);
     assert_ne!(always, plain);
 }
+
+/// The entropy bonus (`optim.entropy_coef`, CleanRL's `ent_coef`) pushes σ up: the same short run with a large
+/// coefficient ends with a higher policy entropy than without. No profile turns it on (all use 0, as CleanRL's MuJoCo
+/// PPO does), so nothing else runs this branch (cargo-mutants: inverting `c > 0` survived).
+#[test]
+fn an_entropy_bonus_raises_the_policy_entropy() {
+    let base = short_run("modern");
+    let final_entropy = |name: &str, coef: &str| {
+        let mut sets: Vec<(&str, &str)> = base.clone();
+        sets.push(("optim.entropy_coef", coef));
+        let dir = tmp(name);
+        run::train(&config("modern", Algo::PPO_CLIP, &sets), &dir, |_| {}).unwrap();
+        let metrics = read(&dir.join(files::METRICS));
+        std::fs::remove_dir_all(&dir).unwrap();
+        let mut lines = metrics.lines();
+        let column = lines
+            .next()
+            .unwrap()
+            .split(',')
+            .position(|h| h == "entropy")
+            .expect("an entropy column");
+        let last = lines.last().expect("at least one update");
+        last.split(',').nth(column).unwrap().parse::<f64>().unwrap()
+    };
+    let without = final_entropy("entropy-off", "0");
+    let with = final_entropy("entropy-on", "1.0");
+    // Measured: 1.426 without, 1.462 with (Adam's steps are about lr = 3e-4 each, and the bonus's gradient on log σ
+    // never changes sign); the margin asked, 0.01, is under a third of that.
+    assert!(
+        with > without + 0.01,
+        "entropy {with} with the bonus, {without} without"
+    );
+}

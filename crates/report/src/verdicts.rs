@@ -57,13 +57,17 @@ impl Verdict {
             })
     }
 
-    /// A Welch comparison; `claimed_positive`: the claim says the test's `mean_difference` is > 0.
+    /// A Welch comparison; `claimed_positive`: the claim says the test's `mean_difference` is > 0. Significant
+    /// means p < α strictly; a zero difference supports neither direction.
     fn of_test(test: &TestResult, claimed_positive: bool) -> Verdict {
         match test {
-            Ok(w) if w.p < ALPHA && (w.mean_difference > 0.0) == claimed_positive => {
-                Verdict::Supported
+            Ok(w) if w.p < ALPHA && w.mean_difference != 0.0 => {
+                if (w.mean_difference > 0.0) == claimed_positive {
+                    Verdict::Supported
+                } else {
+                    Verdict::Contradicted
+                }
             }
-            Ok(w) if w.p < ALPHA && w.mean_difference != 0.0 => Verdict::Contradicted,
             _ => Verdict::NotSupported,
         }
     }
@@ -1017,5 +1021,58 @@ mod tests {
         ] {
             assert!(md.contains(text), "{text} missing from {md}");
         }
+    }
+    #[test]
+    fn of_test_needs_p_strictly_below_alpha_and_a_non_zero_difference() {
+        let welch = |p: f64, mean_difference: f64| -> TestResult {
+            Ok(stats::Welch {
+                t: 3.0,
+                df: 6.0,
+                p,
+                mean_difference,
+            })
+        };
+        for claimed_positive in [true, false] {
+            let sign = if claimed_positive { 1.0 } else { -1.0 };
+            let of = |p, d| Verdict::of_test(&welch(p, d), claimed_positive);
+            assert_eq!(of(0.01, 5.0 * sign), Verdict::Supported);
+            assert_eq!(of(0.01, -5.0 * sign), Verdict::Contradicted);
+            // At α exactly the test is not significant, in either direction.
+            assert_eq!(of(ALPHA, 5.0 * sign), Verdict::NotSupported);
+            assert_eq!(of(ALPHA, -5.0 * sign), Verdict::NotSupported);
+            assert_eq!(of(0.01, 0.0), Verdict::NotSupported);
+        }
+    }
+
+    #[test]
+    fn two_finished_seeds_make_a_cell_testable() {
+        let runs = [
+            crate::load::finished_run("hopper", "ppo-kl", 0, 10.0, 1.0),
+            crate::load::finished_run("hopper", "ppo-kl", 1, 12.0, 1.0),
+            crate::load::finished_run("hopper", "ppo-clip", 0, 10.0, 1.0),
+        ];
+        let cells = Cells::from_runs(&runs);
+        assert_eq!(
+            missing(&cells, &["hopper"], &["ppo-kl", "ppo-clip", "ppo-cim"]),
+            ["hopper/ppo-clip (n = 1)", "hopper/ppo-cim (n = 0)"]
+        );
+    }
+
+    #[test]
+    fn a_not_testable_claim_lists_eight_missing_cells_and_counts_the_rest() {
+        let cells: Vec<String> = (0..9).map(|i| format!("task{i}/algo")).collect();
+        let eight = not_testable("(x)", "s", &cells[..8], String::new()).evidence;
+        assert_eq!(
+            eight,
+            format!("needs ≥ 2 finished seeds in: {}. ", cells[..8].join(", "))
+        );
+        let nine = not_testable("(x)", "s", &cells, String::new()).evidence;
+        assert_eq!(
+            nine,
+            format!(
+                "needs ≥ 2 finished seeds in: {} and 1 more. ",
+                cells[..8].join(", ")
+            )
+        );
     }
 }

@@ -451,4 +451,108 @@ mod tests {
             }
         }
     }
+    /// Every buffer of a batch is checked against the batch size before anything is read: a short or long buffer is
+    /// a `Shape` error naming it (not an index panic or a silently shorter sum), and so is an empty batch.
+    #[test]
+    fn a_batch_with_a_buffer_of_the_wrong_length_is_a_shape_error_naming_it() {
+        use super::{PolicyBatch, PolicyGrads, add_surrogate};
+        let (two, four) = ([0.0; 2], [0.0; 4]);
+        let (theta, theta_short) = ([0.5f32; 3], [0.5f32; 2]);
+        // B = 2 states, n = 2 actions.
+        let good = PolicyBatch {
+            n_actions: 2,
+            actions: &four,
+            advantages: &two,
+            old_log_prob: &two,
+            old_mean: &four,
+            old_log_std: &four,
+            mean: &four,
+            log_std: &four,
+            params: [&theta, &theta],
+            params_old: [&theta, &theta],
+        };
+        let surrogate = |batch: &PolicyBatch<'_>| {
+            let (mut g_mean, mut g_log_std) = (vec![0.0; 4], vec![0.0; 4]);
+            let (mut e0, mut e1) = ([0.0f32; 3], [0.0f32; 3]);
+            let mut grads = PolicyGrads {
+                mean: &mut g_mean,
+                log_std: &mut g_log_std,
+                params: [&mut e0, &mut e1],
+            };
+            add_surrogate(batch, None, &mut grads)
+        };
+        assert!(surrogate(&good).is_ok());
+        let wrong = [
+            (
+                "PolicyBatch.actions",
+                PolicyBatch {
+                    actions: &two,
+                    ..good
+                },
+            ),
+            (
+                "PolicyBatch.old_log_prob",
+                PolicyBatch {
+                    old_log_prob: &four,
+                    ..good
+                },
+            ),
+            (
+                "PolicyBatch.old_mean",
+                PolicyBatch {
+                    old_mean: &two,
+                    ..good
+                },
+            ),
+            (
+                "PolicyBatch.old_log_std",
+                PolicyBatch {
+                    old_log_std: &two,
+                    ..good
+                },
+            ),
+            ("PolicyBatch.mean", PolicyBatch { mean: &two, ..good }),
+            (
+                "PolicyBatch.log_std",
+                PolicyBatch {
+                    log_std: &two,
+                    ..good
+                },
+            ),
+            (
+                "PolicyBatch.params_old[0]",
+                PolicyBatch {
+                    params_old: [&theta_short, &theta],
+                    ..good
+                },
+            ),
+            (
+                "PolicyBatch.params_old[1]",
+                PolicyBatch {
+                    params_old: [&theta, &theta_short],
+                    ..good
+                },
+            ),
+            (
+                "PolicyBatch.advantages (empty batch)",
+                PolicyBatch {
+                    advantages: &[],
+                    actions: &[],
+                    old_log_prob: &[],
+                    old_mean: &[],
+                    old_log_std: &[],
+                    mean: &[],
+                    log_std: &[],
+                    ..good
+                },
+            ),
+        ];
+        for (name, batch) in wrong {
+            let e = surrogate(&batch).unwrap_err();
+            assert!(
+                matches!(&e, AgentError::Shape { what, .. } if what == name),
+                "{name}: {e}"
+            );
+        }
+    }
 }
