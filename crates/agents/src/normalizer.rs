@@ -252,6 +252,19 @@ mod tests {
         }
     }
 
+    // A checkpoint's observation statistics are checked against the task's observation size on restore: statistics
+    // of another size would be zipped short against each observation, silently.
+    #[test]
+    fn observation_statistics_of_another_size_fail_the_restore_check() {
+        let n = ObsNormalizer::new(3, true, 10.0);
+        n.check(3).unwrap();
+        let e = n.check(4).unwrap_err();
+        assert_eq!(
+            e,
+            "observation statistics: 3 means and 3 variances for 4 entries"
+        );
+    }
+
     #[test]
     fn normalizer_clips() {
         let mut n = ObsNormalizer::new(1, true, 1.0);

@@ -289,6 +289,9 @@ fn parameter_space_penalty_is_divergence_cim_squared() {
     );
     let theta: Vec<f32> = s.policy.param_parts().concat();
     let theta_old: Vec<f32> = s.old.param_parts().concat();
+    // θ is the network's weights and biases, 3·8 + 8 + 8·8 + 8 + 8·2 + 2 = 122, then ℓ (one log σ per action).
+    assert_eq!(theta.len(), 122 + N);
+    assert_eq!(s.policy.n_params(), theta.len());
     let k = divergence::kernel::Gaussian::new(s.config.cim.sigma).unwrap();
     let expected = s.config.cim.alpha * divergence::cim_squared(&k, &theta, &theta_old).unwrap();
     let mut obj = s
