@@ -753,6 +753,38 @@ mod tests {
         assert_eq!(verdict(claim_kl_trend, &c), Verdict::NotSupported);
     }
 
+    // Both tails are strict at α. The three smallest action counts (2, 2, 3) against the three largest (6, 8, 17)
+    // in two tied groups: exactly 36 of the 720 orderings of the shortfalls give a ρ as extreme, so the exact
+    // one-sided p is 36/720 = 0.05 = α (found by enumerating every shortfall pattern over {0, 0.1, …, 0.5}).
+    #[test]
+    fn kl_trend_at_p_equal_to_alpha_is_not_supported_in_either_direction() {
+        let c = with_shortfalls([0.0, 0.0, 0.0, 0.1, 0.1, 0.1]);
+        let claim = claim_kl_trend(&c);
+        assert!(
+            claim.evidence.contains("p = 0.050 for an increase"),
+            "{}",
+            claim.evidence
+        );
+        assert_eq!(claim.verdict, Verdict::NotSupported);
+        let c = with_shortfalls([0.1, 0.1, 0.1, 0.0, 0.0, 0.0]);
+        let claim = claim_kl_trend(&c);
+        assert!(
+            claim.evidence.contains("0.050 for a decrease"),
+            "{}",
+            claim.evidence
+        );
+        assert_eq!(claim.verdict, Verdict::NotSupported);
+    }
+
+    #[test]
+    fn kl_trend_not_supported_by_a_decrease_without_significance() {
+        // ρ = −0.406, exact p = 0.217 for a decrease.
+        let c = with_shortfalls([0.1, 0.4, 0.5, 0.2, 0.3, 0.0]);
+        let claim = claim_kl_trend(&c);
+        assert!(claim.evidence.contains("= -0.406"), "{}", claim.evidence);
+        assert_eq!(claim.verdict, Verdict::NotSupported);
+    }
+
     #[test]
     fn kl_trend_not_testable_with_a_one_seed_cell() {
         let c = cells(|t, a| ((t, a) != ("reacher", "ppo-kl")).then_some(spec(1.0, 1.0)));
