@@ -842,6 +842,24 @@ mod tests {
         assert_eq!(verdict(claim_cim_beats_kl, &c), Verdict::Contradicted);
     }
 
+    /// The std half needs the variant's mean per-seed std strictly below PPO-KL's: an equal one, or a higher one
+    /// that is not significantly higher, supports nothing (and does not contradict either).
+    #[test]
+    fn cim_beats_kl_not_supported_when_the_std_is_not_lower() {
+        for (std, std_spread) in [(20.0, 1.0), (21.0, 5.0)] {
+            let c = cim_vs_kl(Spec {
+                std,
+                std_spread,
+                ..spec(200.0, 1.0)
+            });
+            assert_eq!(
+                verdict(claim_cim_beats_kl, &c),
+                Verdict::NotSupported,
+                "std {std} ± {std_spread} against 20 ± 1"
+            );
+        }
+    }
+
     #[test]
     fn cim_beats_kl_not_supported_when_higher_without_significance() {
         let c = cim_vs_kl(spec(101.0, 100.0));
