@@ -73,6 +73,19 @@ fn normalisers_and_the_degenerate_denominator() {
         assert!(matches!(n, Normaliser::Degenerate(_)), "{n:?}");
         assert_eq!(n.apply(1.0), None);
     }
+    // The floor scales with the scores: 0.009 and 0.01 are 0.001 apart, ten times 1 % of 0.01, so they are a range
+    // (a fixed floor of 1 would leave them out). A range exactly at the floor is kept, since the test is
+    // range < floor: 99 and 100 are 1 apart, and 1 % of 100 rounds to exactly 1.0.
+    let n = Normaliser::from_baselines(exact(0.009), exact(0.01));
+    assert!(matches!(n, Normaliser::Range { .. }), "{n:?}");
+    let n = Normaliser::from_baselines(exact(99.0), exact(100.0));
+    assert_eq!(
+        n,
+        Normaliser::Range {
+            lower: 99.0,
+            upper: 100.0
+        }
+    );
 }
 
 #[test]
