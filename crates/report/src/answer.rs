@@ -224,10 +224,11 @@ pub struct PairTest {
 }
 
 impl PairTest {
-    /// Significant at [`ALPHA`] with the CIM variant above (`Some(true)`) or below (`Some(false)`).
+    /// Significant at [`ALPHA`] (p < α strictly) with the CIM variant above (`Some(true)`) or below
+    /// (`Some(false)`); a zero difference has no direction.
     pub fn significant_direction(&self) -> Option<bool> {
         let w = self.test.as_ref().ok()?;
-        (w.p < ALPHA).then_some(w.mean_difference > 0.0)
+        (w.p < ALPHA && w.mean_difference != 0.0).then_some(w.mean_difference > 0.0)
     }
 }
 

@@ -5,7 +5,7 @@ use std::path::Path;
 
 mod common;
 
-use report::answer::{BaselineScore, Normaliser};
+use report::answer::{BaselineScore, Normaliser, PairTest};
 use report::kl_figures::{PANELS, PanelGrid, maxima_markdown};
 use report::load::{EpisodeRow, parse_episodes, parse_metrics};
 use report::significance::p_value_csv;
@@ -86,6 +86,37 @@ fn normalisers_and_the_degenerate_denominator() {
             upper: 100.0
         }
     );
+}
+
+#[test]
+fn a_pair_has_a_direction_only_below_alpha_and_with_a_non_zero_difference() {
+    let pair = |p: f64, mean_difference: f64| PairTest {
+        cim: "ppo-cim".into(),
+        reference: "ppo-kl".into(),
+        test: Ok(stats::Welch {
+            t: 3.0,
+            df: 6.0,
+            p,
+            mean_difference,
+        }),
+    };
+    assert_eq!(pair(0.01, 3.0).significant_direction(), Some(true));
+    assert_eq!(pair(0.01, -3.0).significant_direction(), Some(false));
+    // α = 0.05 itself is not significant (the test is strict, as in stats.md and verdicts.md).
+    assert_eq!(
+        pair(report::significance::ALPHA, 3.0).significant_direction(),
+        None
+    );
+    assert_eq!(pair(0.01, 0.0).significant_direction(), None);
+    let untested = PairTest {
+        test: Err(stats::StatsError::NotEnoughSamples {
+            group: "first",
+            n: 1,
+            needed: 2,
+        }),
+        ..pair(0.01, 3.0)
+    };
+    assert_eq!(untested.significant_direction(), None);
 }
 
 #[test]
