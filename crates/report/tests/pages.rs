@@ -446,6 +446,54 @@ fn best_scaling_leaves_out_a_task_no_algorithm_lifts_above_its_worse_baseline() 
         }
         ref other => panic!("expected a range, got {other:?}"),
     }
+    // A best mean exactly at the floor above the worse baseline is kept, since the test is best − lower < floor:
+    // 100 − 99 = 1, and 1 % of 100 rounds to exactly 1.0.
+    let at_floor = report::answer::TaskNormaliser {
+        task: "pusher".into(),
+        random: Some(99.0),
+        zero: Some(99.5),
+        normaliser: Normaliser::Degenerate("not read".into()),
+    };
+    let best = [common::finished_run("pusher", "ppo-kl", 0, 100.0, 1.0)];
+    let cells = report::table::Cells::from_runs(best.iter());
+    assert_eq!(
+        best_normalisers(&cells, &[at_floor])[0].normaliser,
+        Normaliser::Range {
+            lower: 99.0,
+            upper: 100.0
+        }
+    );
+}
+
+/// P(X > Y) pools only the tasks where both X and Y have finished runs: a task with runs of the CIM variant alone
+/// (here Pusher) is not one of them.
+#[test]
+fn improvements_count_only_tasks_where_both_sides_have_runs() {
+    let mut runs = Vec::new();
+    runs.extend(seeds_around("hopper", "ppo-kl", 100.0));
+    runs.extend(seeds_around("hopper", "ppo-cim", 50.0));
+    runs.extend(seeds_around("pusher", "ppo-cim", -50.0));
+    runs.sort_by(|a, b| a.key.cmp(&b.key));
+    let cells = report::table::Cells::from_runs(runs.iter());
+    let bootstrap = stats::Bootstrap::new(100, 0.95, 0).unwrap();
+    let a = report::answer::compute(&cells, &bootstrap);
+    let cim_over_kl = a
+        .improvements
+        .iter()
+        .find(|i| i.x == "ppo-cim" && i.y == "ppo-kl")
+        .unwrap();
+    assert_eq!(cim_over_kl.tasks, 1);
+    // Every Hopper seed of PPO-CIM is below every seed of PPO-KL.
+    assert_eq!(cim_over_kl.interval.as_ref().unwrap().estimate, 0.0);
+    let cim1_over_kl = a
+        .improvements
+        .iter()
+        .find(|i| i.x == "ppo-cim-1" && i.y == "ppo-kl")
+        .unwrap();
+    assert_eq!(
+        (cim1_over_kl.tasks, cim1_over_kl.interval.is_none()),
+        (0, true)
+    );
 }
 
 #[test]
