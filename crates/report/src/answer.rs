@@ -927,3 +927,39 @@ pub fn write(
         figure,
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The figure's thresholds run in 200 equal steps from min(0, lowest score) to max(1, highest score), and each
+    /// curve is the share of runs above τ (one task here, so no averaging over tasks).
+    #[test]
+    fn the_performance_profile_spans_the_scores_in_201_thresholds() {
+        let scores = NormalisedScores {
+            algo: "ppo-kl".into(),
+            per_task: vec![vec![-0.5, 0.5, 2.0]],
+            mean: 2.0 / 3.0,
+            iqm: Err(stats::StatsError::NotEnoughSamples {
+                group: "sample",
+                n: 3,
+                needed: 4,
+            }),
+            pooled_iqm: 0.5,
+        };
+        let plot = profile_plot("modern", &[scores]);
+        let points = &plot.series[0].points;
+        assert_eq!(points.len(), 201);
+        // τ_i = −0.5 + 2.5·i/200: exact at the ends and the midpoint (0.75), 0.0125 apart.
+        assert_eq!(points[0].0, -0.5);
+        assert_eq!(points[100].0, 0.75);
+        assert_eq!(points[200].0, 2.0);
+        assert!((points[1].0 - points[0].0 - 0.0125).abs() < 1e-15);
+        // Above −0.5: 0.5 and 2.0; above 0.75: 2.0; above 2.0: none.
+        let share = |i: usize| points[i].1;
+        assert_eq!(
+            (share(0), share(100), share(200)),
+            (2.0 / 3.0, 1.0 / 3.0, 0.0)
+        );
+    }
+}
