@@ -568,3 +568,31 @@ fn critic_loss_gradient_through_a_tanh_output_critic_matches_finite_differences(
         }
     }
 }
+
+/// An update reports the actor steps it took: actor epochs × minibatches per epoch (24 transitions in minibatches
+/// of 10 are 3 steps an epoch), or one epoch's worth when a KL early stop with an unreachable target ends it after
+/// the first epoch. Nothing else reads the count (cargo-mutants: `actor_steps += 1` → `-= 1` survived).
+#[test]
+fn an_update_counts_its_actor_steps_and_stops_counting_at_a_kl_early_stop() {
+    let steps_of = |configure: &dyn Fn(&mut agents::config::Config)| {
+        let mut config = profile::paper("pendulum", Algo::PPO_KL, 0);
+        config.policy.hidden = vec![8];
+        config.critic.hidden = vec![8];
+        config.update.actor_epochs = 4;
+        config.update.critic_epochs = 2;
+        config.update.minibatch_size = 10;
+        configure(&mut config);
+        let (_, rollout, mut rng) = kl_agent(0.1, BetaRule::Paper);
+        let mut agent = Agent::new(&config, OBS, &[-2.0; ACTS], &[2.0; ACTS], &mut rng).unwrap();
+        agent
+            .update(&rollout, &mut rng, 1.0, 0)
+            .unwrap()
+            .actor_steps
+    };
+    assert_eq!(steps_of(&|_| {}), 4 * 3);
+    let stopped = steps_of(&|c| {
+        c.optim.kl_early_stop = true;
+        c.optim.target_kl = 1e-12;
+    });
+    assert_eq!(stopped, 3);
+}
