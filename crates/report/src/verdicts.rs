@@ -758,22 +758,14 @@ mod tests {
     // one-sided p is 36/720 = 0.05 = α (found by enumerating every shortfall pattern over {0, 0.1, …, 0.5}).
     #[test]
     fn kl_trend_at_p_equal_to_alpha_is_not_supported_in_either_direction() {
-        let c = with_shortfalls([0.0, 0.0, 0.0, 0.1, 0.1, 0.1]);
-        let claim = claim_kl_trend(&c);
-        assert!(
-            claim.evidence.contains("p = 0.050 for an increase"),
-            "{}",
-            claim.evidence
-        );
-        assert_eq!(claim.verdict, Verdict::NotSupported);
-        let c = with_shortfalls([0.1, 0.1, 0.1, 0.0, 0.0, 0.0]);
-        let claim = claim_kl_trend(&c);
-        assert!(
-            claim.evidence.contains("0.050 for a decrease"),
-            "{}",
-            claim.evidence
-        );
-        assert_eq!(claim.verdict, Verdict::NotSupported);
+        for (shortfalls, tail) in [
+            ([0.0, 0.0, 0.0, 0.1, 0.1, 0.1], "p = 0.050 for an increase"),
+            ([0.1, 0.1, 0.1, 0.0, 0.0, 0.0], "0.050 for a decrease"),
+        ] {
+            let claim = claim_kl_trend(&with_shortfalls(shortfalls));
+            assert!(claim.evidence.contains(tail), "{}", claim.evidence);
+            assert_eq!(claim.verdict, Verdict::NotSupported, "{shortfalls:?}");
+        }
     }
 
     #[test]
