@@ -87,8 +87,8 @@ pub fn estimate(
     Ok(())
 }
 
-/// Normalises `x` in place to zero mean and unit standard deviation (population std + 1e-8, as SB3/CleanRL).
-/// A slice of length 1 is centred only.
+/// Normalises `x` in place: (x − mean) / (s + 1e-8), with s the sample standard deviation (divisor n − 1,
+/// `torch.std`'s default, as CleanRL and SB3 use it). A slice of length 1 is centred only (to 0).
 pub fn normalize(x: &mut [f64]) {
     let n = x.len();
     if n == 0 {
@@ -247,6 +247,17 @@ mod tests {
         let mean: f64 = x.iter().sum::<f64>() / 4.0;
         let var: f64 = x.iter().map(|v| v * v).sum::<f64>() / 3.0;
         assert!(mean.abs() < 1e-12 && (var - 1.0).abs() < 1e-6);
+    }
+
+    // One minibatch of one transition (a batch size one more than a multiple of the minibatch size) has no
+    // spread to divide by: its advantage becomes 0, whatever it was. An empty slice is left alone.
+    #[test]
+    fn normalize_centres_a_single_value_and_leaves_an_empty_slice() {
+        let mut one = [5.0];
+        normalize(&mut one);
+        assert_eq!(one, [0.0]);
+        let mut none: [f64; 0] = [];
+        normalize(&mut none);
     }
 
     #[test]

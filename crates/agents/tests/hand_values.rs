@@ -596,3 +596,16 @@ fn an_update_counts_its_actor_steps_and_stops_counting_at_a_kl_early_stop() {
     });
     assert_eq!(stopped, 3);
 }
+
+/// An empty rollout is refused before anything is computed, by name (not by whichever buffer check first meets it).
+#[test]
+fn an_update_on_an_empty_rollout_is_a_shape_error_naming_it() {
+    let (mut agent, _, mut rng) = kl_agent(0.1, BetaRule::Paper);
+    let e = agent
+        .update(&Rollout::new(OBS, ACTS), &mut rng, 1.0, 0)
+        .unwrap_err();
+    assert!(
+        matches!(&e, agents::AgentError::Shape { what, expected: 1, got: 0 } if what == "Agent::update rollout (empty)"),
+        "{e}"
+    );
+}

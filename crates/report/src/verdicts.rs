@@ -673,6 +673,24 @@ mod tests {
         assert_eq!(verdict(claim_kl_lowest, &c), Verdict::Supported);
     }
 
+    /// "Below" in the evidence is strict: on Hopper PPO-KL's mean equals the other four's, and those four
+    /// comparisons are not counted as below.
+    #[test]
+    fn kl_lowest_evidence_does_not_count_an_equal_mean_as_below() {
+        let c = cells(|t, a| {
+            Some(match (t, a) {
+                ("hopper", _) => spec(100.0, 1.0),
+                (_, "ppo-kl") => spec(0.0, 1.0),
+                _ => spec(100.0, 1.0),
+            })
+        });
+        let evidence = claim_kl_lowest(&c).evidence;
+        assert!(
+            evidence.starts_with("On the cells present: PPO-KL below in 20 of 24 comparisons"),
+            "{evidence}"
+        );
+    }
+
     #[test]
     fn kl_lowest_contradicted_when_significantly_above_on_one_task() {
         let c = cells(|t, a| {
