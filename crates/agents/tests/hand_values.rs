@@ -609,3 +609,33 @@ fn an_update_on_an_empty_rollout_is_a_shape_error_naming_it() {
         "{e}"
     );
 }
+
+/// `advantage.normalize_per_minibatch` only chooses where normalisation happens: without `advantage.normalize` it
+/// changes nothing, and with it (over minibatches of 10 of 24 transitions) it changes the update.
+#[test]
+fn per_minibatch_normalisation_acts_only_when_normalisation_is_on() {
+    let update_with = |normalize: bool, per_minibatch: bool| {
+        let mut config = profile::paper("pendulum", Algo::PPO_KL, 0);
+        config.policy.hidden = vec![8];
+        config.critic.hidden = vec![8];
+        config.update.minibatch_size = 10;
+        config.advantage.normalize = normalize;
+        config.advantage.normalize_per_minibatch = per_minibatch;
+        let (_, rollout, mut rng) = kl_agent(0.1, BetaRule::Paper);
+        let mut agent = Agent::new(&config, OBS, &[-2.0; ACTS], &[2.0; ACTS], &mut rng).unwrap();
+        agent.update(&rollout, &mut rng, 1.0, 0).unwrap()
+    };
+    assert_eq!(update_with(false, true), update_with(false, false));
+    assert_ne!(update_with(true, true), update_with(true, false));
+}
+
+/// The statistics count every sample on top of the 1e-4 prior count (SB3's `RunningMeanStd(epsilon=1e-4)`).
+#[test]
+fn running_statistics_count_their_samples_after_the_prior() {
+    let mut stats = agents::normalizer::RunningMeanStd::new(2);
+    assert_eq!(stats.count(), 1e-4);
+    for x in [[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]] {
+        stats.update(&x);
+    }
+    assert!((stats.count() - 3.0001).abs() < 1e-12, "{}", stats.count());
+}

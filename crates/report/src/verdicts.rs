@@ -914,6 +914,16 @@ mod tests {
         assert_eq!(verdict(claim_cim_beats_clip, &c), Verdict::NotSupported);
     }
 
+    /// The evidence's count of variants above PPO-Clip is strict: a tie (Reacher's PPO-CIM-2) is not above.
+    #[test]
+    fn cim_beats_clip_evidence_does_not_count_a_tie_as_above() {
+        let evidence = claim_cim_beats_clip(&cim_vs_clip(100.0)).evidence;
+        assert!(
+            evidence.starts_with("Ours: 14 of 15 (variant, task) means above PPO-Clip's"),
+            "{evidence}"
+        );
+    }
+
     #[test]
     fn cim_beats_clip_not_testable_with_a_one_seed_cell() {
         let c = cells(|t, a| ((t, a) != ("swimmer", "ppo-clip")).then_some(spec(1.0, 1.0)));
@@ -955,6 +965,19 @@ mod tests {
     fn taylor_stable_not_supported_by_a_lower_but_noisy_std() {
         let c = taylor_vs_cim((49.0, 40.0));
         assert_eq!(verdict(claim_taylor_stable, &c), Verdict::NotSupported);
+    }
+
+    /// The evidence counts the lower stds strictly and the significant ones: 3 tasks × 2 variants, all far below
+    /// PPO-CIM's 50 ± 1 but Reacher's PPO-CIM-2, which equals it.
+    #[test]
+    fn taylor_stable_evidence_counts_lower_and_significantly_lower_stds() {
+        let evidence = claim_taylor_stable(&taylor_vs_cim((50.0, 1.0))).evidence;
+        assert!(
+            evidence.starts_with(&format!(
+                "Lower mean per-seed std in 5 of 6; significantly lower (Welch on per-seed stds, p < {ALPHA}) in 5."
+            )),
+            "{evidence}"
+        );
     }
 
     #[test]
