@@ -49,13 +49,7 @@ impl Agent {
         if !value.loss.is_finite() {
             return Err(non_finite("actor loss", update));
         }
-        let c = self.config.optim.entropy_coef;
-        if c > 0.0 {
-            let w = c / b as f64;
-            for g in &mut g_log_std {
-                *g -= w;
-            }
-        }
+        add_entropy_bonus(&mut g_log_std, self.config.optim.entropy_coef, b);
         self.policy.zero_grads();
         self.policy
             .backward(&mut self.actor_cache, &g_mean, &g_log_std, &mut self.d_raw)?;
@@ -169,5 +163,36 @@ impl Minibatch {
             self.returns.push(returns[t]);
             self.old_log_prob.push(old.log_prob[t]);
         }
+    }
+}
+
+/// Adds the entropy bonus's gradient to dL/d log σ of a minibatch of `batch` states: the loss gains
+/// −c·(1/B)·Σ_b H(π(·|s_b)), and a diagonal Gaussian's entropy is Σ_i log σ_i + const, so every entry gets −c/B.
+fn add_entropy_bonus(g_log_std: &mut [f64], coef: f64, batch: usize) {
+    if coef > 0.0 {
+        let w = coef / batch as f64;
+        for g in g_log_std {
+            *g -= w;
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::add_entropy_bonus;
+
+    // dL/d log σ = −c/B for each of B × n entries: c = 0.5, B = 4 states of n = 2 actions gives −0.125 (exact in
+    // binary), added to what the objective left there.
+    #[test]
+    fn the_entropy_bonus_adds_minus_c_over_b_to_every_log_std_gradient() {
+        let mut g = [0.0, 1.0, -1.0, 0.25, 0.0, 0.0, 2.0, 0.5];
+        add_entropy_bonus(&mut g, 0.5, 4);
+        assert_eq!(
+            g,
+            [-0.125, 0.875, -1.125, 0.125, -0.125, -0.125, 1.875, 0.375]
+        );
+        let mut unchanged = [0.5; 4];
+        add_entropy_bonus(&mut unchanged, 0.0, 2);
+        assert_eq!(unchanged, [0.5; 4]);
     }
 }
