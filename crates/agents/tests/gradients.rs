@@ -336,3 +336,42 @@ fn parameter_space_penalty_is_divergence_cim_squared() {
     );
     assert!(expected > 0.0);
 }
+
+/// The policy's forward and backward passes refuse output or gradient buffers of the wrong length with a `Shape`
+/// error stating the length expected (B × n) and the one given; either gradient buffer alone being short is enough.
+#[test]
+fn policy_forward_and_backward_refuse_buffers_of_the_wrong_length() {
+    let s = setup(
+        Algo::PPO_CLIP,
+        StdParam::StateIndependent,
+        CimSpace::Params,
+        CimForm::Correct,
+        1,
+    );
+    let mut policy = s.policy;
+    let mut cache = ForwardCache::new();
+    let (mut mean, mut log_std) = (vec![0.0; B * N - 1], vec![0.0; B * N]);
+    let e = policy
+        .forward(&s.obs, B, &mut cache, &mut mean, &mut log_std)
+        .unwrap_err();
+    assert!(
+        matches!(&e, agents::AgentError::Shape { what, expected, got }
+            if what == "Policy::forward mean" && *expected == B * N && *got == B * N - 1),
+        "{e}"
+    );
+    let mut mean = vec![0.0; B * N];
+    policy
+        .forward(&s.obs, B, &mut cache, &mut mean, &mut log_std)
+        .unwrap();
+    let (full, short) = (vec![0.0; B * N], vec![0.0; B * N - 1]);
+    for (d_mean, d_log_std) in [(&full, &short), (&short, &full)] {
+        let e = policy
+            .backward(&mut cache, d_mean, d_log_std, &mut Vec::new())
+            .unwrap_err();
+        assert!(
+            matches!(&e, agents::AgentError::Shape { expected, got, .. }
+                if *expected == B * N && *got == B * N - 1),
+            "{e}"
+        );
+    }
+}
