@@ -6,14 +6,14 @@
 //! each test, never by calling the code under test a second time.
 
 use agents::advantage::{Transitions, estimate};
-use agents::config::{Algo, BetaRule, Estimator, Init, Truncation, ValueLoss};
+use agents::config::{Algo, BetaRule, Config, Estimator, Init, Truncation, ValueLoss};
 use agents::normalizer::RewardScaler;
 use agents::objective::clip::PpoClip;
 use agents::objective::kl::adapt_beta;
 use agents::objective::{ClipConfig, Coefficient, Objective, PolicyBatch, PolicyGrads};
 use agents::policy::Critic;
 use agents::profile;
-use agents::trainer::{Agent, Rollout, value_loss};
+use agents::trainer::{Agent, Rollout, UpdateStats, value_loss};
 use divergence::batch::{DiagBatch, kl_diag_batch};
 use divergence::diag_row::log_prob;
 use nn::ForwardCache;
@@ -574,20 +574,13 @@ fn critic_loss_gradient_through_a_tanh_output_critic_matches_finite_differences(
 /// the first epoch. Nothing else reads the count (cargo-mutants: `actor_steps += 1` → `-= 1` survived).
 #[test]
 fn an_update_counts_its_actor_steps_and_stops_counting_at_a_kl_early_stop() {
-    let steps_of = |configure: &dyn Fn(&mut agents::config::Config)| {
-        let mut config = profile::paper("pendulum", Algo::PPO_KL, 0);
-        config.policy.hidden = vec![8];
-        config.critic.hidden = vec![8];
-        config.update.actor_epochs = 4;
-        config.update.critic_epochs = 2;
-        config.update.minibatch_size = 10;
-        configure(&mut config);
-        let (_, rollout, mut rng) = kl_agent(0.1, BetaRule::Paper);
-        let mut agent = Agent::new(&config, OBS, &[-2.0; ACTS], &[2.0; ACTS], &mut rng).unwrap();
-        agent
-            .update(&rollout, &mut rng, 1.0, 0)
-            .unwrap()
-            .actor_steps
+    let steps_of = |configure: &dyn Fn(&mut Config)| {
+        small_minibatch_update(&|c| {
+            c.update.actor_epochs = 4;
+            c.update.critic_epochs = 2;
+            configure(c);
+        })
+        .actor_steps
     };
     assert_eq!(steps_of(&|_| {}), 4 * 3);
     let stopped = steps_of(&|c| {
@@ -595,6 +588,19 @@ fn an_update_counts_its_actor_steps_and_stops_counting_at_a_kl_early_stop() {
         c.optim.target_kl = 1e-12;
     });
     assert_eq!(stopped, 3);
+}
+
+/// One update of a fresh PPO-KL agent (`paper`, hidden layers of 8) on `kl_agent`'s rollout of 24 transitions in
+/// minibatches of 10, after `configure`.
+fn small_minibatch_update(configure: &dyn Fn(&mut Config)) -> UpdateStats {
+    let mut config = profile::paper("pendulum", Algo::PPO_KL, 0);
+    config.policy.hidden = vec![8];
+    config.critic.hidden = vec![8];
+    config.update.minibatch_size = 10;
+    configure(&mut config);
+    let (_, rollout, mut rng) = kl_agent(0.1, BetaRule::Paper);
+    let mut agent = Agent::new(&config, OBS, &[-2.0; ACTS], &[2.0; ACTS], &mut rng).unwrap();
+    agent.update(&rollout, &mut rng, 1.0, 0).unwrap()
 }
 
 /// An empty rollout is refused before anything is computed, by name (not by whichever buffer check first meets it).
@@ -615,15 +621,10 @@ fn an_update_on_an_empty_rollout_is_a_shape_error_naming_it() {
 #[test]
 fn per_minibatch_normalisation_acts_only_when_normalisation_is_on() {
     let update_with = |normalize: bool, per_minibatch: bool| {
-        let mut config = profile::paper("pendulum", Algo::PPO_KL, 0);
-        config.policy.hidden = vec![8];
-        config.critic.hidden = vec![8];
-        config.update.minibatch_size = 10;
-        config.advantage.normalize = normalize;
-        config.advantage.normalize_per_minibatch = per_minibatch;
-        let (_, rollout, mut rng) = kl_agent(0.1, BetaRule::Paper);
-        let mut agent = Agent::new(&config, OBS, &[-2.0; ACTS], &[2.0; ACTS], &mut rng).unwrap();
-        agent.update(&rollout, &mut rng, 1.0, 0).unwrap()
+        small_minibatch_update(&|c| {
+            c.advantage.normalize = normalize;
+            c.advantage.normalize_per_minibatch = per_minibatch;
+        })
     };
     assert_eq!(update_with(false, true), update_with(false, false));
     assert_ne!(update_with(true, true), update_with(true, false));

@@ -811,17 +811,17 @@ fn an_entropy_bonus_raises_the_policy_entropy() {
         sets.push(("optim.entropy_coef", coef));
         let dir = tmp(name);
         run::train(&config("modern", Algo::PPO_CLIP, &sets), &dir, |_| {}).unwrap();
-        let metrics = read(&dir.join(files::METRICS));
+        let lines: Vec<String> = read(&dir.join(files::METRICS))
+            .lines()
+            .map(str::to_owned)
+            .collect();
         std::fs::remove_dir_all(&dir).unwrap();
-        let mut lines = metrics.lines();
-        let column = lines
-            .next()
+        let entropy = column(&lines, "entropy");
+        entropy
+            .last()
+            .expect("at least one update")
+            .parse::<f64>()
             .unwrap()
-            .split(',')
-            .position(|h| h == "entropy")
-            .expect("an entropy column");
-        let last = lines.last().expect("at least one update");
-        last.split(',').nth(column).unwrap().parse::<f64>().unwrap()
     };
     let without = final_entropy("entropy-off", "0");
     let with = final_entropy("entropy-on", "1.0");

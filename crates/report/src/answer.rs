@@ -47,7 +47,7 @@ use std::path::Path;
 use crate::error::ReportError;
 use crate::figures::{self, BandPlot, BandSeries};
 use crate::paper;
-use crate::significance::{ALPHA, compare_means};
+use crate::significance::{self, ALPHA, compare_means};
 use crate::table::Cells;
 use crate::tabular::Table;
 use stats::{self, Bootstrap, Interval, performance_profile, probability_of_improvement_interval};
@@ -224,11 +224,10 @@ pub struct PairTest {
 }
 
 impl PairTest {
-    /// Significant at [`ALPHA`] (p < α strictly) with the CIM variant above (`Some(true)`) or below
-    /// (`Some(false)`); a zero difference has no direction.
+    /// Significant at [`ALPHA`] with the CIM variant above (`Some(true)`) or below (`Some(false)`), as
+    /// [`significance::significant_direction`] reads the test.
     pub fn significant_direction(&self) -> Option<bool> {
-        let w = self.test.as_ref().ok()?;
-        (w.p < ALPHA && w.mean_difference != 0.0).then_some(w.mean_difference > 0.0)
+        significance::significant_direction(&self.test)
     }
 }
 

@@ -21,6 +21,14 @@ pub fn compare_means(cells: &Cells, task: &str, a: &str, b: &str) -> TestResult 
     )
 }
 
+/// The direction of a significant difference, the one reading of a Welch test that every claim and answer uses:
+/// `Some(true)` when p < α (strictly) and the mean difference is above zero, `Some(false)` when it is below, `None`
+/// when p ≥ α, when the difference is zero (no direction), or when there is no test.
+pub fn significant_direction(test: &TestResult) -> Option<bool> {
+    let w = test.as_ref().ok()?;
+    (w.p < ALPHA && w.mean_difference != 0.0).then_some(w.mean_difference > 0.0)
+}
+
 /// Human text for a failed test: "not enough seeds" rather than NaN.
 pub fn why_not(error: &StatsError) -> String {
     match error {

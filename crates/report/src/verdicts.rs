@@ -18,7 +18,7 @@ use std::fmt::Write as _;
 
 use crate::curves::ShareSummary;
 use crate::paper::{self, CIM_ALGOS, PAPER_ALGOS, PAPER_TASKS};
-use crate::significance::{ALPHA, TestResult, compare_means, why_not};
+use crate::significance::{ALPHA, TestResult, compare_means, significant_direction, why_not};
 
 use crate::table::Cells;
 
@@ -57,18 +57,13 @@ impl Verdict {
             })
     }
 
-    /// A Welch comparison; `claimed_positive`: the claim says the test's `mean_difference` is > 0. Significant
-    /// means p < α strictly; a zero difference supports neither direction.
+    /// A Welch comparison; `claimed_positive`: the claim says the test's `mean_difference` is > 0. The test is read
+    /// by [`significant_direction`] (p < α strictly; a zero difference supports neither direction).
     fn of_test(test: &TestResult, claimed_positive: bool) -> Verdict {
-        match test {
-            Ok(w) if w.p < ALPHA && w.mean_difference != 0.0 => {
-                if (w.mean_difference > 0.0) == claimed_positive {
-                    Verdict::Supported
-                } else {
-                    Verdict::Contradicted
-                }
-            }
-            _ => Verdict::NotSupported,
+        match significant_direction(test) {
+            Some(positive) if positive == claimed_positive => Verdict::Supported,
+            Some(_) => Verdict::Contradicted,
+            None => Verdict::NotSupported,
         }
     }
 
@@ -146,7 +141,7 @@ fn claim_kl_lowest(cells: &Cells) -> Claim {
             let below = kl < o;
             ordered += usize::from(below);
             let test = compare_means(cells, task, other, "ppo-kl");
-            let sig = matches!(&test, Ok(w) if w.p < ALPHA && w.mean_difference > 0.0);
+            let sig = significant_direction(&test) == Some(true);
             significant += usize::from(sig);
             // Swimmer needs the ordering only ("slightly"); the other tasks need significance.
             outcomes.push(if task == "swimmer" {
@@ -284,7 +279,7 @@ fn claim_cim_beats_kl(cells: &Cells) -> Claim {
             };
             total += 1;
             let test = compare_means(cells, task, variant, "ppo-kl");
-            let sig = matches!(&test, Ok(w) if w.p < ALPHA && w.mean_difference > 0.0);
+            let sig = significant_direction(&test) == Some(true);
             let std_lower = cell.mean_std() < kl.mean_std();
             higher_sig += usize::from(sig);
             lower_std += usize::from(std_lower);
@@ -427,7 +422,7 @@ fn claim_taylor_stable(cells: &Cells) -> Claim {
             lower += usize::from(s < c);
             // The seed is the unit: compare the per-seed stds with Welch's test.
             let test = stats::welch_t_test(&cell.seed_stds, &cim.seed_stds);
-            let sig = matches!(&test, Ok(w) if w.p < ALPHA && w.mean_difference < 0.0);
+            let sig = significant_direction(&test) == Some(false);
             significant += usize::from(sig);
             outcomes.push(Verdict::of_test(&test, false));
             let between = |v: &[f64]| stats::sample_variance(v).map_or(f64::NAN, f64::sqrt);
@@ -1105,6 +1100,7 @@ mod tests {
             assert!(md.contains(text), "{text} missing from {md}");
         }
     }
+
     #[test]
     fn of_test_needs_p_strictly_below_alpha_and_a_non_zero_difference() {
         let welch = |p: f64, mean_difference: f64| -> TestResult {

@@ -306,10 +306,15 @@ fn a_png_only_report_writes_and_links_no_svg() {
     }
 }
 
-/// Rebuilds the report of a committed profile folder from its records with the settings the committed files are made with
-/// (the defaults, PNG figures only) into `out`, and returns which of the committed text files at the folder's top
-/// (every `.md` and `.csv`: Table 3, the statistics, the verdicts, the answer, health, evaluation modes, the report
-/// page) differ from the rebuilt ones; `None` when the folder holds no record.
+/// A report page compared byte for byte: every `.md` and `.csv` at a profile folder's top (Table 3, the statistics,
+/// the verdicts, the answer, health, evaluation modes, the report page).
+fn is_report_text(name: &str) -> bool {
+    name.ends_with(".md") || name.ends_with(".csv")
+}
+
+/// Rebuilds the report of a committed profile folder from its records with the settings the committed files are
+/// made with (the defaults, PNG figures only) into `out`, and returns which of the committed report pages
+/// ([`is_report_text`]) differ from the rebuilt ones; `None` when the folder holds no record.
 fn check_committed(profile_dir: &Path, out: &Path) -> Option<Vec<String>> {
     if !holds_records(profile_dir) {
         return None;
@@ -325,10 +330,10 @@ fn check_committed(profile_dir: &Path, out: &Path) -> Option<Vec<String>> {
         .unwrap()
         .flatten()
         .map(|e| e.file_name().to_string_lossy().into_owned())
-        .filter(|n| n.ends_with(".md") || n.ends_with(".csv"))
+        .filter(|n| is_report_text(n))
         .collect();
     committed.sort();
-    // Table 3 and the statistics are what every profile's report must hold; a folder missing them is not a report.
+    // Table 3, the statistics and the answer are in every profile's report; a folder missing them is not a report.
     for required in ["table3.csv", "stats.csv", "answer.md"] {
         assert!(
             committed.iter().any(|n| n == required),
@@ -360,8 +365,9 @@ fn holds_records(root: &Path) -> bool {
     false
 }
 
-/// CI: every committed profile under `docs/results/` that holds records reproduces its report's text files (tables,
-/// statistics, verdicts, answer, report page) byte for byte (a profile without records is skipped; the check itself is exercised on a fixture below).
+/// CI: every committed profile under `docs/results/` that holds records reproduces its report's pages (tables,
+/// statistics, verdicts, answer, report page) byte for byte (a profile without records is skipped; the check itself
+/// is exercised on a fixture below).
 #[test]
 fn committed_results_are_reproduced_from_their_records() {
     let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results");
@@ -441,7 +447,7 @@ fn the_committed_results_check_works_on_a_fixture() {
     let mut copied = 0;
     for entry in std::fs::read_dir(&first).unwrap().flatten() {
         let name = entry.file_name().to_string_lossy().into_owned();
-        if name.ends_with(".md") || name.ends_with(".csv") {
+        if is_report_text(&name) {
             std::fs::copy(entry.path(), profile_dir.join(&name)).unwrap();
             copied += 1;
         }

@@ -451,6 +451,7 @@ mod tests {
             }
         }
     }
+
     /// Every buffer of a batch is checked against the batch size before anything is read: a short or long buffer is
     /// a `Shape` error naming it (not an index panic or a silently shorter sum), and so is an empty batch.
     #[test]
