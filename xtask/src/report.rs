@@ -3,6 +3,7 @@
 //!
 //! ```text
 //! cargo xtask report --results results [--results more-results ...] [--out DIR] [--profile NAME] [--formats png]
+//!                    [--sweep SWEEP-PAGES ...]
 //! cargo xtask report --figures-only --out DIR      # Figures 2 and 3 only: no runs needed
 //! ```
 
@@ -52,6 +53,11 @@ pub struct Args {
         ),
     )]
     pub formats: Formats,
+    /// A sweep's pages folder (`cargo xtask sweep --out DIR`, holding `sweep.json`; repeatable): the answer page of
+    /// the sweep's profile shows its best points' fresh-seed tests. Its runs are read under the folder's parent and
+    /// grandparent, where `sweep` puts them.
+    #[arg(long = "sweep", value_name = "DIR")]
+    pub sweeps: Vec<PathBuf>,
 }
 
 impl Args {
@@ -68,6 +74,7 @@ impl Args {
             bootstrap_seed: self.bootstrap_seed,
             formats: self.formats,
             committed: None,
+            sweeps: self.sweeps.clone(),
         }
     }
 }

@@ -85,6 +85,9 @@ pub struct Options {
     /// How the runs compare with the committed records (`cargo xtask reproduce` fills it): a section of
     /// `report.md` when set.
     pub committed: Option<committed::Comparison>,
+    /// Pages folders of sweeps (`cargo xtask sweep --out`, each holding `sweep.json`): the answer page of each
+    /// sweep's profile gets a section with its best points' fresh-seed tests ([`sweep::answer_section`]).
+    pub sweeps: Vec<PathBuf>,
 }
 
 impl Default for Options {
@@ -100,6 +103,7 @@ impl Default for Options {
             bootstrap_seed: 0,
             formats: figures::Formats::PngSvg,
             committed: None,
+            sweeps: Vec::new(),
         }
     }
 }
@@ -256,10 +260,20 @@ fn write_profile(
     let answer = answer::write(profile, out, &cells, &bootstrap, args.formats)?;
     let shown = filmstrips::shown(runs, &cells.tasks, &cells.algos);
     let strips = filmstrips::section(&shown, out)?;
-    let answer_md = match &strips {
-        Some((section, _)) => format!("{}{section}", answer.markdown),
-        None => answer.markdown.clone(),
-    };
+    let mut answer_md = answer.markdown.clone();
+    for dir in &args.sweeps {
+        let spec = sweep::read_pages_spec(dir)?;
+        if spec.profile == profile {
+            let name = dir.file_name().map_or_else(
+                || dir.display().to_string(),
+                |n| n.to_string_lossy().into_owned(),
+            );
+            answer_md.push_str(&sweep::answer_section(&spec, &name)?);
+        }
+    }
+    if let Some((section, _)) = &strips {
+        answer_md.push_str(section);
+    }
     put("answer.md", &answer_md)?;
     put("answer.csv", &answer.csv)?;
     let health_md = health::markdown(profile, runs);

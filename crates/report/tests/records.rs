@@ -321,9 +321,10 @@ fn differing(committed: &Path, rebuilt: &Path, names: Vec<String>) -> Vec<String
 }
 
 /// Rebuilds the report of a committed profile folder from its records with the settings the committed files are
-/// made with (the defaults, PNG figures only) into `out`, and returns which of the committed report pages
+/// made with (the defaults, PNG figures only, the committed sweeps' sections on the answer page) into `out`, and
+/// returns which of the committed report pages
 /// ([`is_report_text`]) differ from the rebuilt ones; `None` when the folder holds no record.
-fn check_committed(profile_dir: &Path, out: &Path) -> Option<Vec<String>> {
+fn check_committed(profile_dir: &Path, out: &Path, sweeps: &[PathBuf]) -> Option<Vec<String>> {
     if !holds_records(profile_dir) {
         return None;
     }
@@ -331,6 +332,7 @@ fn check_committed(profile_dir: &Path, out: &Path) -> Option<Vec<String>> {
         results: vec![profile_dir.to_path_buf()],
         out: Some(out.to_path_buf()),
         formats: figures::Formats::Png,
+        sweeps: sweeps.to_vec(),
         ..Options::default()
     })
     .unwrap();
@@ -388,6 +390,7 @@ fn committed_results_are_reproduced_from_their_records() {
     let docs = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results");
     // The folder is part of the repository: a wrong path must fail, not pass with nothing checked.
     let entries = std::fs::read_dir(&docs).unwrap_or_else(|e| panic!("{}: {e}", docs.display()));
+    let sweeps = committed_sweeps(&docs);
     let mut checked = 0;
     for entry in entries.flatten() {
         let dir = entry.path();
@@ -399,7 +402,7 @@ fn committed_results_are_reproduced_from_their_records() {
             "committed-{}",
             entry.file_name().to_string_lossy()
         ));
-        if let Some(differ) = check_committed(&dir, &out) {
+        if let Some(differ) = check_committed(&dir, &out, &sweeps) {
             assert!(
                 differ.is_empty(),
                 "{}: {differ:?} not reproduced from the records",
@@ -419,6 +422,19 @@ fn committed_results_are_reproduced_from_their_records() {
 
 /// Where the committed sweeps live under `docs/results/`: their variants' records, and one folder of pages per sweep.
 const SWEEP_FOLDER: &str = "sweep";
+
+/// The committed sweeps' pages folders (`docs/results/sweep/<name>/` holding `sweep.json`), in name order.
+fn committed_sweeps(docs: &Path) -> Vec<PathBuf> {
+    let mut dirs: Vec<PathBuf> = std::fs::read_dir(docs.join(SWEEP_FOLDER))
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|e| e.path())
+        .filter(|d| d.join(report::sweep::SPEC_FILE).is_file())
+        .collect();
+    dirs.sort();
+    dirs
+}
 
 /// CI: every committed sweep's pages (a folder under `docs/results/sweep/` holding `sweep.json`) are rebuilt from the
 /// committed records alone (the sweep's own records and `docs/results`, where the profile's runs and the references
@@ -531,7 +547,7 @@ fn the_committed_results_check_works_on_a_fixture() {
     // Table 3 (md, csv), stats (md, csv), verdicts, answer (md, csv), health, evaluation modes, report page.
     assert!(copied >= 10, "the report wrote {copied} text files");
     assert_eq!(
-        check_committed(&profile_dir, &scratch("fixture-a")),
+        check_committed(&profile_dir, &scratch("fixture-a"), &[]),
         Some(Vec::new())
     );
     // An edited committed table is caught; a folder without records is not checked.
@@ -539,7 +555,7 @@ fn the_committed_results_check_works_on_a_fixture() {
     let text = std::fs::read_to_string(&table).unwrap();
     std::fs::write(&table, text.replacen("paper", "papr", 1)).unwrap();
     assert_eq!(
-        check_committed(&profile_dir, &scratch("fixture-b")),
+        check_committed(&profile_dir, &scratch("fixture-b"), &[]),
         Some(vec!["table3.csv".to_string()])
     );
     // So is an edited page that no CSV mirrors.
@@ -547,11 +563,11 @@ fn the_committed_results_check_works_on_a_fixture() {
     let text = std::fs::read_to_string(&stats).unwrap();
     std::fs::write(&stats, text.replacen("95 % CI", "95 % interval", 1)).unwrap();
     assert_eq!(
-        check_committed(&profile_dir, &scratch("fixture-d")),
+        check_committed(&profile_dir, &scratch("fixture-d"), &[]),
         Some(vec!["stats.md".to_string(), "table3.csv".to_string()])
     );
     assert_eq!(
-        check_committed(&scratch("fixture-empty"), &scratch("fixture-c")),
+        check_committed(&scratch("fixture-empty"), &scratch("fixture-c"), &[]),
         None
     );
     for d in [raw, committed, first] {

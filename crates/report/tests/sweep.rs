@@ -1,10 +1,12 @@
 //! The sweep's pages from a small hand-made tree: the summary rows (seeds, mean, IQM, KL per update, final σ), the
 //! best point chosen on the map's seeds alone (a test seed that would change the choice is never read), and the
-//! fresh-seed Welch test against a reference.
+//! fresh-seed Welch test against a reference, and the answer page's section on the sweep.
 
 use std::path::{Path, PathBuf};
 
-use report::sweep::{PointSpec, SweepSpec, best_points, summary, write_pages};
+use report::sweep::{
+    PointSpec, SweepSpec, answer_section, best_points, read_pages_spec, summary, write_pages,
+};
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("report-sweep-{}-{name}", std::process::id()));
@@ -180,5 +182,52 @@ fn the_best_point_is_chosen_on_the_map_seeds_and_tested_on_fresh_ones() {
     // An unfinished map chooses nothing: without sigma-3's seed 1 no best point and no fresh-seed test.
     std::fs::remove_dir_all(root.join("modern@sigma-3/hopper/ppo-cim/seed-1")).unwrap();
     assert!(best_points(&spec).unwrap().is_empty());
+    let _ = std::fs::remove_dir_all(root);
+}
+
+/// The answer page's section reads the pages' spec back (runs under the pages folder's parent, `cargo xtask sweep`'s
+/// default layout `<results>/sweep`) and shows the same fresh-seed row as the pages; a best point missing a fresh seed
+/// is listed as waiting, and an unfinished map is counted.
+#[test]
+fn the_answer_section_shows_the_fresh_seed_tests_of_the_pages() {
+    let root = scratch("answer");
+    fixture(&root);
+    let pages = root.join("sweep");
+    write_pages(&spec(&root), &pages).unwrap();
+    let spec = read_pages_spec(&pages).unwrap();
+    assert_eq!(spec.roots.first(), Some(&root), "{:?}", spec.roots);
+    let md = answer_section(&spec, "sweep").unwrap();
+    assert!(md.starts_with("## Tuned: the sweep `sweep`\n"), "{md}");
+    assert!(md.contains("`cim.sigma` (3 points;"), "{md}");
+    assert!(
+        md.contains("| hopper | ppo-cim | sigma-3 | 42.5 | 42.0 ± 1.4 (2 seeds) | ppo-clip | 101.5 ± 1.3 (4 seeds) |"),
+        "{md}"
+    );
+    assert!(!md.contains("not all trained yet"), "{md}");
+    assert!(!md.contains("not finished"), "{md}");
+
+    // Without sigma-3's fresh seed 11 the test waits; without its map seed 1 no point is chosen at all.
+    std::fs::remove_dir_all(root.join("modern@sigma-3/hopper/ppo-cim/seed-11")).unwrap();
+    let md = answer_section(&spec, "sweep").unwrap();
+    assert!(
+        md.contains("No best point has all its fresh seeds yet."),
+        "{md}"
+    );
+    assert!(
+        md.contains("fresh seeds are not all trained yet: hopper/ppo-cim (`sigma-3`, IQM 42.5)."),
+        "{md}"
+    );
+    std::fs::remove_dir_all(root.join("modern@sigma-3/hopper/ppo-cim/seed-1")).unwrap();
+    let md = answer_section(&spec, "sweep").unwrap();
+    assert!(
+        md.contains("1 of the 1 task × algorithm maps are not finished"),
+        "{md}"
+    );
+    assert!(!md.contains("not all trained yet"), "{md}");
+    // A folder without sweep.json is an error naming the file, not an empty section.
+    let err = read_pages_spec(&root.join("modern"))
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("sweep.json"), "{err}");
     let _ = std::fs::remove_dir_all(root);
 }

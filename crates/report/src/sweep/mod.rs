@@ -609,6 +609,74 @@ pub fn write_pages(spec: &SweepSpec, out: &Path) -> Result<Pages, ReportError> {
     })
 }
 
+/// A sweep's pages folder as the answer page reads it: the [`SweepSpec`] in `dir`, its runs read under the folder's
+/// parent and grandparent, the layouts `cargo xtask sweep` writes (`<results>/sweep/` over `<results>`, or
+/// `docs/results/sweep/<name>/` over `docs/results/sweep` and `docs/results`).
+pub fn read_pages_spec(dir: &Path) -> Result<SweepSpec, ReportError> {
+    let roots = dir
+        .ancestors()
+        .skip(1)
+        .take(2)
+        .filter(|root| !root.as_os_str().is_empty() && root.is_dir())
+        .map(Path::to_path_buf)
+        .collect();
+    SweepSpec::read(dir, roots)
+}
+
+/// The answer page's section on one sweep of its profile (`name` is the sweep's pages folder): how the best points
+/// were chosen, their fresh-seed tests against each reference, the best points still waiting for their fresh seeds,
+/// and how many maps are unfinished. The numbers are those of the sweep's own pages ([`write_pages`]).
+pub fn answer_section(spec: &SweepSpec, name: &str) -> Result<String, ReportError> {
+    let rows = summary(spec)?;
+    let best = best_of(spec, &rows);
+    let tests = fresh_tests(spec, &best)?;
+    let mut md = String::new();
+    let _ = writeln!(
+        md,
+        "## Tuned: the sweep `{name}`\n\n\
+         The sweep over {} ({} points; pages in `{name}/sweep.md` beside this profile's folder) chose, for each task \
+         and algorithm, the point with the highest IQM over the map's seeds {} among points whose every map seed \
+         is finished; the best points are then trained on the seeds {}, which played no part in choosing them, and \
+         compared with the profile's runs of {} by Welch's t-test (α = {ALPHA}).\n",
+        spec.keys
+            .iter()
+            .map(|k| format!("`{k}`"))
+            .collect::<Vec<_>>()
+            .join(" × "),
+        spec.points.len(),
+        fmt_seeds(&spec.seeds),
+        fmt_seeds(&spec.test_seeds),
+        spec.references.join(", ")
+    );
+    if tests.is_empty() {
+        md.push_str("No best point has all its fresh seeds yet.\n");
+    } else {
+        md.push_str(&tests_table(&tests).markdown());
+    }
+    let waiting: Vec<String> = best
+        .iter()
+        .filter(|b| !tests.iter().any(|t| t.best == **b))
+        .map(|b| format!("{}/{} (`{}`, IQM {:.1})", b.task, b.algo, b.point, b.iqm))
+        .collect();
+    if !waiting.is_empty() && !spec.test_seeds.is_empty() {
+        let _ = writeln!(
+            md,
+            "\nBest points whose fresh seeds are not all trained yet: {}.",
+            waiting.join(", ")
+        );
+    }
+    let maps = spec.tasks.len() * spec.algos.len();
+    if best.len() < maps {
+        let _ = writeln!(
+            md,
+            "\n{} of the {maps} task × algorithm maps are not finished, so they have no best point yet.",
+            maps - best.len()
+        );
+    }
+    md.push('\n');
+    Ok(md)
+}
+
 /// The penalty-shapes figure (first, when any run measured its δ), then every map.
 fn draw_figures(
     spec: &SweepSpec,
