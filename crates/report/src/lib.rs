@@ -86,7 +86,8 @@ pub struct Options {
     /// `report.md` when set.
     pub committed: Option<committed::Comparison>,
     /// Pages folders of sweeps (`cargo xtask sweep --out`, each holding `sweep.json`): the answer page of each
-    /// sweep's profile gets a section with its best points' fresh-seed tests ([`sweep::answer_section`]).
+    /// sweep's profile gets a section with its best points' fresh-seed tests ([`sweep::answer_section`]), in the
+    /// folders' name order.
     pub sweeps: Vec<PathBuf>,
 }
 
@@ -261,7 +262,10 @@ fn write_profile(
     let shown = filmstrips::shown(runs, &cells.tasks, &cells.algos);
     let strips = filmstrips::section(&shown, out)?;
     let mut answer_md = answer.markdown.clone();
-    for dir in &args.sweeps {
+    // By folder name, so that the page does not depend on the order of `--sweep`.
+    let mut sweeps: Vec<&PathBuf> = args.sweeps.iter().collect();
+    sweeps.sort_by_key(|d| d.file_name().map(std::ffi::OsStr::to_os_string));
+    for dir in sweeps {
         let spec = sweep::read_pages_spec(dir)?;
         if spec.profile == profile {
             let name = dir.file_name().map_or_else(

@@ -197,14 +197,21 @@ fn the_answer_section_shows_the_fresh_seed_tests_of_the_pages() {
     let spec = read_pages_spec(&pages).unwrap();
     assert_eq!(spec.roots.first(), Some(&root), "{:?}", spec.roots);
     let md = answer_section(&spec, "sweep").unwrap();
-    assert!(md.starts_with("## Tuned: the sweep `sweep`\n"), "{md}");
-    assert!(md.contains("`cim.sigma` (3 points;"), "{md}");
+    assert!(md.starts_with("\n## Tuned: the sweep `sweep`\n"), "{md}");
+    assert!(md.contains("over `cim.sigma` (3 points)"), "{md}");
     assert!(
         md.contains("| hopper | ppo-cim | sigma-3 | 42.5 | 42.0 ± 1.4 (2 seeds) | ppo-clip | 101.5 ± 1.3 (4 seeds) |"),
         "{md}"
     );
     assert!(!md.contains("not all trained yet"), "{md}");
     assert!(!md.contains("not finished"), "{md}");
+    let untested = SweepSpec {
+        test_seeds: Vec::new(),
+        ..spec.clone()
+    };
+    let md = answer_section(&untested, "sweep").unwrap();
+    assert!(md.contains("has no test seeds"), "{md}");
+    assert!(!md.contains("| hopper |"), "{md}");
 
     // Without sigma-3's fresh seed 11 the test waits; without its map seed 1 no point is chosen at all.
     std::fs::remove_dir_all(root.join("modern@sigma-3/hopper/ppo-cim/seed-11")).unwrap();

@@ -633,10 +633,10 @@ pub fn answer_section(spec: &SweepSpec, name: &str) -> Result<String, ReportErro
     let mut md = String::new();
     let _ = writeln!(
         md,
-        "## Tuned: the sweep `{name}`\n\n\
-         The sweep over {} ({} points; pages in `{name}/sweep.md` beside this profile's folder) chose, for each task \
-         and algorithm, the point with the highest IQM over the map's seeds {} among points whose every map seed \
-         is finished; the best points are then trained on the seeds {}, which played no part in choosing them, and \
+        "\n## Tuned: the sweep `{name}`\n\n\
+         The sweep `{name}` (its pages: `sweep.md` in that folder) over {} ({} points) chose, for each task and \
+         algorithm, the point with the highest IQM over the map's seeds {} among points whose every map seed is \
+         finished; the best points are then trained on the seeds {}, which played no part in choosing them, and \
          compared with the profile's runs of {} by Welch's t-test (α = {ALPHA}).\n",
         spec.keys
             .iter()
@@ -648,7 +648,9 @@ pub fn answer_section(spec: &SweepSpec, name: &str) -> Result<String, ReportErro
         fmt_seeds(&spec.test_seeds),
         spec.references.join(", ")
     );
-    if tests.is_empty() {
+    if spec.test_seeds.is_empty() {
+        md.push_str("The sweep has no test seeds: its best points are not tested.\n");
+    } else if tests.is_empty() {
         md.push_str("No best point has all its fresh seeds yet.\n");
     } else {
         md.push_str(&tests_table(&tests).markdown());
@@ -673,7 +675,6 @@ pub fn answer_section(spec: &SweepSpec, name: &str) -> Result<String, ReportErro
             maps - best.len()
         );
     }
-    md.push('\n');
     Ok(md)
 }
 
