@@ -5,7 +5,8 @@
 use std::path::{Path, PathBuf};
 
 use report::sweep::{
-    PointSpec, SweepSpec, answer_section, best_points, read_pages_spec, summary, write_pages,
+    PointSpec, SweepSpec, answer_section, best_points, delta_spreads, read_pages_spec, summary,
+    write_pages,
 };
 
 fn scratch(name: &str) -> PathBuf {
@@ -236,5 +237,36 @@ fn the_answer_section_shows_the_fresh_seed_tests_of_the_pages() {
         .unwrap_err()
         .to_string();
     assert!(err.contains("sweep.json"), "{err}");
+    let _ = std::fs::remove_dir_all(root);
+}
+
+/// The penalty figure's rows of effective δ/σ run in the numbers' order of σ (0.3, 3, 10), not the text order that
+/// puts 10 before 3; each row pools its run's bins (two updates, CIM² = 0 in the fixture: δ/σ = 0, none saturated).
+#[test]
+fn the_delta_rows_are_in_the_order_of_sigma() {
+    let root = scratch("spreads");
+    let mut runs = Vec::new();
+    for sigma in ["10", "3", "0.3"] {
+        let label = format!("modern@sigma-{sigma}");
+        write_run(&root, &label, "ppo-cim", 0, 1.0, 0.1);
+        let dir = root.join(&label).join("hopper/ppo-cim/seed-0");
+        std::fs::write(
+            dir.join("config.toml"),
+            format!("[cim]\nkernel = \"gaussian\"\nsigma = {sigma}\n"),
+        )
+        .unwrap();
+        runs.push(report::load::load_run(&dir).unwrap());
+    }
+    let refs: Vec<&report::load::Run> = runs.iter().collect();
+    let rows = delta_spreads(&spec(&root), &refs);
+    let labels: Vec<&str> = rows.iter().map(|r| r.label.as_str()).collect();
+    assert_eq!(
+        labels,
+        ["ppo-cim σ = 0.3", "ppo-cim σ = 3", "ppo-cim σ = 10"]
+    );
+    for row in &rows {
+        assert_eq!(row.quantiles, Some([0.0, 0.0, 0.0]), "{row:?}");
+        assert_eq!(row.saturated, (0, 2), "{row:?}");
+    }
     let _ = std::fs::remove_dir_all(root);
 }

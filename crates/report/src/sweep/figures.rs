@@ -16,7 +16,8 @@ use super::{CellSummary, Row, SweepSpec};
 use crate::ReportError;
 use crate::error::DrawError;
 use crate::figures::{
-    self, ColourScale, Figure, Formats, algo_colour, draw_gradient, plot_err, tick_label,
+    self, ColourScale, Figure, Formats, LegendEntry, LegendMark, algo_colour, caption_size,
+    draw_gradient, plot_err, tick_label, with_legend_below,
 };
 
 /// Which quantity a map shows.
@@ -253,8 +254,27 @@ impl Figure for KeyLine {
         let forward = |v: f64| if log { v.max(1e-12).log10() } else { v };
         let (lo, hi) = self.y_range(forward);
         let n = self.x_values.len();
-        let mut chart = ChartBuilder::on(root)
-            .caption(&self.title, ("sans-serif", 19))
+        // The legend goes below the chart, where it cannot cover a reference's level or the line.
+        let entries: Vec<LegendEntry> = self
+            .levels
+            .iter()
+            .map(|level| LegendEntry {
+                name: format!("{} ({})", level.name, self.quantity.format(level.value)),
+                colour: level.colour,
+                mark: LegendMark::Dashed,
+            })
+            .chain(std::iter::once(LegendEntry {
+                name: "this algorithm at each value".to_owned(),
+                colour: self.colour,
+                mark: LegendMark::Line,
+            }))
+            .collect();
+        let area = with_legend_below(root, &entries)?;
+        let mut chart = ChartBuilder::on(&area)
+            .caption(
+                &self.title,
+                ("sans-serif", caption_size(root, &self.title, 19)),
+            )
             .margin(14)
             .x_label_area_size(50)
             .y_label_area_size(80)
@@ -285,26 +305,9 @@ impl Figure for KeyLine {
                     5,
                     colour.stroke_width(2),
                 ))
-                .map_err(plot_err)?
-                .label(format!(
-                    "{} ({})",
-                    level.name,
-                    self.quantity.format(level.value)
-                ))
-                .legend(move |(x, y)| {
-                    PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-                });
+                .map_err(plot_err)?;
         }
-        self.draw_points(&mut chart, forward)?;
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 13))
-            .draw()
-            .map_err(plot_err)?;
-        Ok(())
+        self.draw_points(&mut chart, forward)
     }
 }
 
@@ -346,11 +349,7 @@ impl KeyLine {
                 placed.iter().map(|&(x, (v, _, _))| (x, forward(v))),
                 colour.stroke_width(2),
             ))
-            .map_err(plot_err)?
-            .label("this algorithm at each value")
-            .legend(move |(x, y)| {
-                PathElement::new(vec![(x, y), (x + 20, y)], colour.stroke_width(2))
-            });
+            .map_err(plot_err)?;
         for &(x, (v, a, b)) in &placed {
             chart
                 .draw_series([
@@ -805,7 +804,9 @@ impl PenaltyShapes {
 /// The effective δ/σ of the map's runs, one row per algorithm and kernel width (pooled over the other keys and the
 /// seeds), for the points whose kernel is the Gaussian.
 pub fn delta_spreads(spec: &SweepSpec, runs: &[&crate::load::Run]) -> Vec<DeltaSpread> {
-    let mut groups: BTreeMap<(usize, String, String), Pooled> = BTreeMap::new();
+    // Keyed by σ's bits, which order as the numbers do for the positive σ a config allows (0.1, 0.3, 1, 3, 10, not
+    // the text order 0.1, 0.3, 1, 10, 3); the text is kept for the label.
+    let mut groups: BTreeMap<(usize, String, u64), (String, Pooled)> = BTreeMap::new();
     for run in runs {
         if run.config.get("cim.kernel").map(|k| k.trim_matches('"')) != Some("gaussian") {
             continue;
@@ -829,9 +830,9 @@ pub fn delta_spreads(spec: &SweepSpec, runs: &[&crate::load::Run]) -> Vec<DeltaS
             .iter()
             .position(|a| *a == run.key.algo)
             .unwrap_or(usize::MAX);
-        let entry = groups
-            .entry((algo_index, run.key.algo.clone(), sigma_text.clone()))
-            .or_default();
+        let (_, entry) = groups
+            .entry((algo_index, run.key.algo.clone(), sigma.to_bits()))
+            .or_insert_with(|| (sigma_text.clone(), Pooled::default()));
         for c in column.mean.iter().flatten() {
             entry.total += 1;
             match effective_delta_over_sigma(*c, sigma) {
@@ -842,7 +843,7 @@ pub fn delta_spreads(spec: &SweepSpec, runs: &[&crate::load::Run]) -> Vec<DeltaS
     }
     groups
         .into_iter()
-        .map(|((_, algo, sigma), pooled)| {
+        .map(|((_, algo, _), (sigma, pooled))| {
             let Pooled {
                 mut values,
                 saturated,

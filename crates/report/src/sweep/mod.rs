@@ -23,6 +23,8 @@ use runs::RunKey;
 
 mod figures;
 
+pub use figures::{DeltaSpread, delta_spreads};
+
 use crate::ReportError;
 use crate::figures::write_text;
 use crate::load::{self, Run};
@@ -695,7 +697,7 @@ fn draw_figures(
         }
     }
     let refs: Vec<&Run> = map_runs.iter().collect();
-    let spreads = figures::delta_spreads(spec, &refs);
+    let spreads = delta_spreads(spec, &refs);
     if let Some(penalty) = figures::draw_penalty(spreads, out)? {
         figures.insert(0, penalty);
     }
