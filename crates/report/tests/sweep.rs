@@ -157,7 +157,8 @@ fn the_best_point_is_chosen_on_the_map_seeds_and_tested_on_fresh_ones() {
     assert_eq!((best[0].point.as_str(), best[0].iqm), ("sigma-3", 42.5));
     let out = root.join("pages");
     let pages = write_pages(&spec, &out).unwrap();
-    assert_eq!(pages.tests, 1);
+    // Against PPO-Clip, and against PPO-CIM at the profile's own setting.
+    assert_eq!(pages.tests, 2);
     let md = std::fs::read_to_string(out.join("sweep.md")).unwrap();
     // Fresh seeds 41 and 43 against PPO-Clip's 100–103: significantly worse (Welch t ≈ −40, p < 10⁻³).
     assert!(
@@ -165,6 +166,12 @@ fn the_best_point_is_chosen_on_the_map_seeds_and_tested_on_fresh_ones() {
         "{md}"
     );
     assert!(md.contains("significantly worse"), "{md}");
+    // Against the profile's own point (30 and 50): t = 2/√101 ≈ 0.2 on ≈ 1 degree of freedom, p ≈ 0.87.
+    let own = md
+        .lines()
+        .find(|l| l.contains("| ppo-cim at the profile's setting | 40.0 ± 14.1 (2 seeds) |"))
+        .unwrap_or_else(|| panic!("no row against the profile's own setting: {md}"));
+    assert!(own.ends_with("| not significantly different |"), "{own}");
     let csv = std::fs::read_to_string(out.join("sweep.csv")).unwrap();
     assert_eq!(csv.lines().count(), 1 + 3, "{csv}");
     assert!(

@@ -9,7 +9,8 @@
 //! **Selection.** [`best_points`] ranks the points of a task and algorithm by the IQM of their evaluation means over
 //! the map's seeds alone, and only among points whose every map seed is finished; the test seeds are never read.
 //! Ties go to the earlier point of the product. **Fresh seeds.** [`write_pages`] compares the best point's runs on
-//! the test seeds with each reference's runs of the profile (every finished seed found) by Welch's test.
+//! the test seeds with each reference's runs of the profile (every finished seed found) by Welch's test, and with
+//! the same algorithm's runs at the profile's own configuration (did tuning help at all).
 //!
 //! Files, in `out`: `sweep.md` (the summary, the best points, the fresh-seed tests), `sweep.csv` (the summary rows),
 //! `sweep_test.csv`, and per task and algorithm `sweep_<task>_<algo>_return.png` and `_kl.png` (a heat map over the
@@ -343,7 +344,7 @@ pub struct FreshTest {
     pub best: Best,
     /// Its runs on the test seeds.
     pub fresh: CellSummary,
-    /// The reference algorithm.
+    /// The reference algorithm, or [`own_setting`] for the same algorithm at the profile's own configuration.
     pub reference: String,
     /// The reference's runs (every finished seed).
     pub against: CellSummary,
@@ -373,26 +374,43 @@ pub fn fresh_tests(spec: &SweepSpec, best: &[Best]) -> Result<Vec<FreshTest>, Re
         if fresh.seeds != spec.test_seeds {
             continue;
         }
-        for reference in &spec.references {
-            let Some(against) = references
-                .get(&(choice.task.clone(), reference.clone()))
-                .filter(|c| !c.seeds.is_empty())
-            else {
+        let mut against_all: Vec<(String, CellSummary)> = spec
+            .references
+            .iter()
+            .filter_map(|reference| {
+                references
+                    .get(&(choice.task.clone(), reference.clone()))
+                    .map(|c| (reference.clone(), c.clone()))
+            })
+            .collect();
+        // Did tuning help at all: the same algorithm at the profile's own configuration, unless that is the best.
+        if point.label != spec.profile {
+            let own =
+                CellSummary::of(&all_seeds(spec, &spec.profile, &choice.task, &choice.algo)?)?;
+            against_all.push((own_setting(&choice.algo), own));
+        }
+        for (reference, against) in against_all {
+            if against.seeds.is_empty() {
                 continue;
-            };
+            }
             let welch = (fresh.returns.len() >= 2 && against.returns.len() >= 2)
                 .then(|| stats::welch_t_test(&fresh.returns, &against.returns).ok())
                 .flatten();
             tests.push(FreshTest {
                 best: choice.clone(),
                 fresh: fresh.clone(),
-                reference: reference.clone(),
-                against: against.clone(),
+                reference,
+                against,
                 welch,
             });
         }
     }
     Ok(tests)
+}
+
+/// The name of the comparison of a best point with its algorithm's runs at the profile's own configuration.
+pub fn own_setting(algo: &str) -> String {
+    format!("{algo} at the profile's setting")
 }
 
 /// What [`write_pages`] wrote, for the command's output.
@@ -639,7 +657,8 @@ pub fn answer_section(spec: &SweepSpec, name: &str) -> Result<String, ReportErro
          The sweep `{name}` (its pages: `sweep.md` in that folder) over {} ({} points) chose, for each task and \
          algorithm, the point with the highest IQM over the map's seeds {} among points whose every map seed is \
          finished; the best points are then trained on the seeds {}, which played no part in choosing them, and \
-         compared with the profile's runs of {} by Welch's t-test (α = {ALPHA}).\n",
+         compared by Welch's t-test (α = {ALPHA}) with the profile's runs of {} and with their own algorithm's \
+         runs at the profile's setting.\n",
         spec.keys
             .iter()
             .map(|k| format!("`{k}`"))
@@ -765,8 +784,8 @@ fn results_markdown(
     if !spec.test_seeds.is_empty() {
         let _ = writeln!(
             md,
-            "\n## Fresh seeds\n\nThe best points trained on seeds {}, against each reference's runs (Welch's \
-             t-test, α = {ALPHA}).\n",
+            "\n## Fresh seeds\n\nThe best points trained on seeds {}, against each reference's runs and against \
+             their own algorithm's runs at the profile's setting (Welch's t-test, α = {ALPHA}).\n",
             fmt_seeds(&spec.test_seeds)
         );
         md.push_str(&test_table.markdown());
