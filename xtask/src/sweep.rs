@@ -15,7 +15,8 @@
 //!
 //! **Fresh seeds.** With `--test-seeds`, once every run of the map is finished, the best point of each task and
 //! algorithm by IQM over `--seeds` is trained on the test seeds, which played no part in choosing it, and compared
-//! with the references' runs by Welch's test (`sweep_test.md`).
+//! by Welch's test with the references' runs and with its own algorithm's runs at the profile's setting
+//! (`sweep.md`'s "Fresh seeds", `sweep_test.csv`).
 
 use std::path::PathBuf;
 use std::time::Instant;
