@@ -193,6 +193,65 @@ fn the_best_point_is_chosen_on_the_map_seeds_and_tested_on_fresh_ones() {
     let _ = std::fs::remove_dir_all(root);
 }
 
+/// A best point that is the profile's own configuration is tested on the profile's label at the test seeds, read from
+/// the sweep's records tree, which comes before the profile's grid among the roots (the committed layout: its fresh
+/// seeds under `docs/results/sweep/<profile>/`, apart from `docs/results/<profile>/`, whose pages they must not
+/// change). There is no row against "the profile's setting": that is the point itself.
+#[test]
+fn a_best_point_at_the_profiles_own_setting_is_tested_on_fresh_seeds_from_the_sweeps_tree() {
+    let sweep_root = scratch("own-best-sweep");
+    let grid_root = scratch("own-best-grid");
+    for (label, seed, mean) in [
+        ("modern@sigma-0.3", 0, 10.0),
+        ("modern@sigma-0.3", 1, 20.0),
+        ("modern@sigma-3", 0, 40.0),
+        ("modern@sigma-3", 1, 45.0),
+        ("modern", 10, 60.0),
+        ("modern", 11, 64.0),
+    ] {
+        write_run(&sweep_root, label, "ppo-cim", seed, mean, 0.01);
+    }
+    for (seed, mean) in [(0, 50.0), (1, 70.0)] {
+        write_run(&grid_root, "modern", "ppo-cim", seed, mean, 0.01);
+    }
+    for seed in 0..4 {
+        write_run(
+            &grid_root,
+            "modern",
+            "ppo-clip",
+            seed,
+            100.0 + seed as f64,
+            0.01,
+        );
+    }
+    let spec = SweepSpec {
+        roots: vec![sweep_root.clone(), grid_root.clone()],
+        ..spec(&sweep_root)
+    };
+    let best = best_points(&spec).unwrap();
+    // The profile's point: 50 and 70 on the map's seeds (IQM of two values: their mean), above sigma-3's 42.5.
+    assert_eq!(best.len(), 1);
+    assert_eq!((best[0].point.as_str(), best[0].iqm), ("sigma-1", 60.0));
+    let rows = summary(&spec).unwrap();
+    assert_eq!(
+        rows[1].cell.seeds,
+        [0, 1],
+        "the map row reads the map's seeds only"
+    );
+    let out = sweep_root.join("pages");
+    let pages = write_pages(&spec, &out).unwrap();
+    assert_eq!(pages.tests, 1, "against PPO-Clip alone");
+    let md = std::fs::read_to_string(out.join("sweep.md")).unwrap();
+    // Fresh seeds 60 and 64 (sd √8 ≈ 2.8) against PPO-Clip's four grid seeds 100–103.
+    assert!(
+        md.contains("| hopper | ppo-cim | sigma-1 | 60.0 | 62.0 ± 2.8 (2 seeds) | ppo-clip | 101.5 ± 1.3 (4 seeds) |"),
+        "{md}"
+    );
+    assert!(!md.contains("at the profile's setting |"), "{md}");
+    let _ = std::fs::remove_dir_all(sweep_root);
+    let _ = std::fs::remove_dir_all(grid_root);
+}
+
 /// The answer page's section reads the pages' spec back (runs under the pages folder's parent, `cargo xtask sweep`'s
 /// default layout `<results>/sweep`) and shows the same fresh-seed row as the pages; a best point missing a fresh seed
 /// is listed as waiting, and an unfinished map is counted.
