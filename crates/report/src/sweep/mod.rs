@@ -659,11 +659,7 @@ pub fn answer_section(spec: &SweepSpec, name: &str) -> Result<String, ReportErro
          finished; the best points are then trained on the seeds {}, which played no part in choosing them, and \
          compared by Welch's t-test (α = {ALPHA}) with the profile's runs of {} and with their own algorithm's \
          runs at the profile's setting.\n",
-        spec.keys
-            .iter()
-            .map(|k| format!("`{k}`"))
-            .collect::<Vec<_>>()
-            .join(" × "),
+        code_list(&spec.keys, " × "),
         spec.points.len(),
         fmt_seeds(&spec.seeds),
         fmt_seeds(&spec.test_seeds),
@@ -697,6 +693,14 @@ pub fn answer_section(spec: &SweepSpec, name: &str) -> Result<String, ReportErro
         );
     }
     Ok(md)
+}
+
+/// The keys as Markdown code spans, joined by `separator`.
+fn code_list(keys: &[String], separator: &str) -> String {
+    keys.iter()
+        .map(|k| format!("`{k}`"))
+        .collect::<Vec<_>>()
+        .join(separator)
 }
 
 /// The penalty-shapes figure (first, when any run measured its δ), then every map.
@@ -734,11 +738,7 @@ fn intro_markdown(spec: &SweepSpec) -> String {
          ({RESAMPLES} resamples, seed {BOOTSTRAP_SEED}). KL per update is the mean over the run's updates of \
          KL(old‖new); final σ is the geometric-mean policy σ implied by the last bin's entropy. Both are means \
          over seeds.\n",
-        spec.keys
-            .iter()
-            .map(|k| format!("`{k}`"))
-            .collect::<Vec<_>>()
-            .join(", "),
+        code_list(&spec.keys, ", "),
         spec.points.len(),
         spec.tasks.len(),
         spec.algos.len(),
