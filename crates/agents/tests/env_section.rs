@@ -72,6 +72,30 @@ fn the_section_is_recorded_only_when_set() {
     );
 }
 
+/// The default stream (ChaCha8) is never written, also when another key of the section is: the section then holds
+/// exactly the keys that were set, as the committed config.toml files have it (cargo-mutants: writing `rng` always
+/// survived, since every other test either set `rng` or left the section empty).
+#[test]
+fn the_default_stream_is_not_written_beside_a_set_key() {
+    let set = resolve_config(
+        "modern",
+        "hopper",
+        Algo::PPO_CLIP,
+        0,
+        None,
+        &sets(&[("env.reset_noise_scale", "0.01")]),
+    )
+    .unwrap();
+    assert_eq!(set.env.rng, RngKind::ChaCha8);
+    let text = config_file_text(&set, &facts());
+    let section = text
+        .split("[env]")
+        .nth(1)
+        .and_then(|rest| rest.split("\n[").next())
+        .unwrap();
+    assert_eq!(section.trim(), "reset_noise_scale = 0.01", "{text}");
+}
+
 #[test]
 fn keys_and_values_the_task_refuses_are_typed_errors_naming_both() {
     // resolve_config validates, so the task's refusal comes from there.

@@ -38,7 +38,7 @@ pub use options::{BudgetUnit, Estimator, Init, StdParam, Trigger, Truncation, Va
 pub use overrides::{
     OPTIONAL_BOOL_KEYS, OPTIONAL_FLOAT_KEYS, OPTIONAL_INTEGER_KEYS, RUN_TIME_KEYS,
 };
-pub use validate::{MAX_BATCH_SIZE, MAX_NETWORK_PARAMS, is_folder_safe_name};
+pub use validate::{MAX_BATCH_SIZE, MAX_NETWORK_PARAMS, MAX_NUM_ENVS, is_folder_safe_name};
 
 /// Run length, episode cap, checkpoints.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]

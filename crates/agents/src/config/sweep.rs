@@ -327,6 +327,16 @@ mod tests {
             points[1].recorded(),
             ["cim.sigma=0.3", "cim.alpha=25*n_actions"]
         );
+        // The summary's value columns come from `assignments`, one per axis in the axes' order (cargo-mutants: an
+        // empty iterator survived, since only xtask's summary read it).
+        let assigned: Vec<(&str, String)> = points[5]
+            .assignments()
+            .map(|(key, value)| (key, value.to_string()))
+            .collect();
+        assert_eq!(
+            assigned,
+            [("cim.sigma", "1".to_owned()), ("cim.alpha", "7".to_owned())]
+        );
     }
 
     #[test]
