@@ -72,6 +72,32 @@ fn the_section_is_recorded_only_when_set() {
     );
 }
 
+/// `env` is a section even when the profile leaves it empty, and its fields are not sections.
+#[test]
+fn the_env_section_and_its_fields_are_refused_for_what_they_are() {
+    let set = |key: &str| {
+        resolve_config(
+            "modern",
+            "hopper",
+            Algo::PPO_CLIP,
+            0,
+            None,
+            &sets(&[(key, "1")]),
+        )
+    };
+    let e = set("env").unwrap_err();
+    assert!(
+        matches!(&e, AgentError::BadValue { key, .. } if key == "env"),
+        "{e}"
+    );
+    let e = set("env.reset_noise_scale.x").unwrap_err();
+    assert!(
+        matches!(&e, AgentError::UnknownKey { key, reason, .. }
+            if key == "env.reset_noise_scale.x" && reason.contains("`reset_noise_scale` is not a configuration section")),
+        "{e}"
+    );
+}
+
 /// The default stream (ChaCha8) is never written, also when another key of the section is: the section then holds
 /// exactly the keys that were set, as the committed config.toml files have it (cargo-mutants: writing `rng` always
 /// survived, since every other test either set `rng` or left the section empty).

@@ -78,8 +78,9 @@ impl Config {
                 reason: "empty key segment".to_owned(),
             });
         }
-        if parts.len() == 2 && parts[0] == "env" {
-            // The `env` section is written only when set, so the table may lack it.
+        if parts[0] == "env" {
+            // The `env` section is written only when set, so the table may lack it; with it in place, `env` alone
+            // and `env.<key>.<more>` are refused for what they are (a section, a field that is not a section).
             table
                 .entry("env")
                 .or_insert_with(|| toml::Value::Table(toml::Table::new()));
