@@ -98,6 +98,33 @@ fn the_env_section_and_its_fields_are_refused_for_what_they_are() {
     );
 }
 
+/// The section's numbers are reals: integers, alone or in a range, from `--set` or from a file, read as floats.
+#[test]
+fn integers_in_the_env_section_read_as_reals() {
+    let set = resolve_config(
+        "modern",
+        "hopper",
+        Algo::PPO_CLIP,
+        0,
+        None,
+        &sets(&[
+            ("env.healthy_z_range", "[1, 2]"),
+            ("env.reset_noise_scale", "0"),
+        ]),
+    )
+    .unwrap();
+    assert_eq!(set.env.healthy_z_range, Some([1.0, 2.0]));
+    assert_eq!(set.env.reset_noise_scale, Some(0.0));
+    let mut from_file = resolve_config("modern", "hopper", Algo::PPO_CLIP, 0, None, &[]).unwrap();
+    from_file
+        .apply_toml_str(
+            "[env]\nhealthy_z_range = [1, 2]\nreset_noise_scale = 0\n",
+            "over.toml",
+        )
+        .unwrap();
+    assert_eq!(from_file.env, set.env);
+}
+
 /// The default stream (ChaCha8) is never written, also when another key of the section is: the section then holds
 /// exactly the keys that were set, as the committed config.toml files have it (cargo-mutants: writing `rng` always
 /// survived, since every other test either set `rng` or left the section empty).

@@ -152,3 +152,17 @@ fn a_minibatch_may_fill_the_rollout_and_no_more() {
         "update.minibatch_size",
     );
 }
+
+#[test]
+fn a_string_field_takes_its_value_bare_or_quoted() {
+    // `--set` reads the value as TOML, or as a bare string when it is not TOML; a quoted TOML string is the same
+    // value (cargo-mutants: turning the string branch of `apply_set` around survived).
+    let bare = modern(&[("policy.std", "softplus-tanh")]).unwrap();
+    let quoted = modern(&[("policy.std", "\"softplus-tanh\"")]).unwrap();
+    assert_eq!(bare.first_difference(&quoted), None);
+    assert_ne!(
+        modern(&[]).unwrap().first_difference(&bare),
+        None,
+        "modern's σ head is not softplus-tanh, so the set value shows"
+    );
+}

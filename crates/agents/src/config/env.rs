@@ -127,14 +127,3 @@ impl EnvConfig {
         Ok(options)
     }
 }
-
-/// Reads every integer of a TOML `env` table as a float (all of its numbers are reals: `env.reset_noise_scale = 0`
-/// and `env.healthy_z_range = [1, 2]` mean 0.0 and [1.0, 2.0]).
-pub(super) fn integers_as_floats(value: &mut toml::Value) {
-    match value {
-        toml::Value::Integer(i) => *value = toml::Value::Float(*i as f64),
-        toml::Value::Array(items) => items.iter_mut().for_each(integers_as_floats),
-        toml::Value::Table(table) => table.iter_mut().for_each(|(_, v)| integers_as_floats(v)),
-        _ => {}
-    }
-}

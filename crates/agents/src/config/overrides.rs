@@ -37,10 +37,9 @@ fn parse_set_value(raw: &str) -> toml::Value {
 }
 
 impl Config {
-    fn from_table(mut table: toml::Table, key: &str, source_name: &str) -> Result<Self> {
-        if let Some(env) = table.get_mut("env") {
-            super::env::integers_as_floats(env);
-        }
+    /// The table as a configuration. An integer for a float field reads as that float (the `toml` crate's
+    /// deserializer widens it), so `env.reset_noise_scale = 0` means 0.0.
+    fn from_table(table: toml::Table, key: &str, source_name: &str) -> Result<Self> {
         let text = toml::to_string(&table).map_err(|e| AgentError::BadValue {
             key: key.to_owned(),
             source_name: source_name.to_owned(),

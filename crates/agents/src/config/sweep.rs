@@ -337,6 +337,11 @@ mod tests {
             assigned,
             [("cim.sigma", "1".to_owned()), ("cim.alpha", "7".to_owned())]
         );
+        assert_eq!(
+            points[5].value("cim.alpha").map(ToString::to_string),
+            Some("7".to_owned())
+        );
+        assert_eq!(points[5].value("cim.kernel"), None);
     }
 
     #[test]
