@@ -166,3 +166,19 @@ fn a_string_field_takes_its_value_bare_or_quoted() {
         "modern's σ head is not softplus-tanh, so the set value shows"
     );
 }
+
+#[test]
+fn an_unknown_field_is_named_with_the_fields_its_section_has() {
+    // The error lists what the section does have, so a typo shows its correction (cargo-mutants: accepting every
+    // missing field and leaving the refusal to serde's "unknown field", which lists nothing, survived).
+    match modern(&[("cim.sigmaa", "1")]) {
+        Err(AgentError::UnknownKey { key, reason, .. }) => {
+            assert_eq!(key, "cim.sigmaa");
+            assert!(
+                reason.contains("fields:") && reason.contains("sigma") && reason.contains("alpha"),
+                "{reason}"
+            );
+        }
+        other => panic!("expected UnknownKey naming cim.sigmaa, got {other:?}"),
+    }
+}

@@ -342,6 +342,9 @@ mod tests {
             Some("7".to_owned())
         );
         assert_eq!(points[5].value("cim.kernel"), None);
+        let axis = Axis::parse("cim.alpha=1*n_actions,7").unwrap();
+        assert_eq!(axis.key(), "cim.alpha");
+        assert_eq!(axis.values().len(), 2);
     }
 
     #[test]
