@@ -182,3 +182,22 @@ fn an_unknown_field_is_named_with_the_fields_its_section_has() {
         other => panic!("expected UnknownKey naming cim.sigmaa, got {other:?}"),
     }
 }
+
+#[test]
+fn a_variant_name_must_be_able_to_name_a_folder() {
+    // 1–64 characters from [A-Za-z0-9._-], not starting with `.` (it names a results folder).
+    let with_variant = |name: &str| {
+        let mut config = modern(&[]).unwrap();
+        config.variant = Some(name.to_owned());
+        config.validate()
+    };
+    for good in ["sigma-0.3_alpha-25xA", &"a".repeat(64)] {
+        with_variant(good).unwrap();
+    }
+    for bad in ["a/b", "", ".hidden", &"a".repeat(65)] {
+        match with_variant(bad) {
+            Err(AgentError::OutOfRange { key, .. }) if key == "variant" => {}
+            other => panic!("variant {bad:?}: expected OutOfRange naming variant, got {other:?}"),
+        }
+    }
+}
