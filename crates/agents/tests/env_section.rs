@@ -14,6 +14,11 @@ fn sets(pairs: &[(&str, &str)]) -> Vec<(String, String)> {
         .collect()
 }
 
+/// `modern` on Hopper with PPO-Clip and the given `--set` pairs.
+fn modern_hopper(pairs: &[(&str, &str)]) -> agents::Result<agents::config::Config> {
+    resolve_config("modern", "hopper", Algo::PPO_CLIP, 0, None, &sets(pairs))
+}
+
 fn facts() -> Facts {
     Facts {
         obs_dim: 11,
@@ -32,19 +37,12 @@ fn the_section_is_recorded_only_when_set() {
             "{profile}"
         );
     }
-    let set = resolve_config(
-        "modern",
-        "hopper",
-        Algo::PPO_CLIP,
-        0,
-        None,
-        &sets(&[
-            ("env.rng", "numpy"),
-            ("env.terminate_when_unhealthy", "false"),
-            ("env.healthy_z_range", "[0.5, inf]"),
-            ("env.reset_noise_scale", "0"),
-        ]),
-    )
+    let set = modern_hopper(&[
+        ("env.rng", "numpy"),
+        ("env.terminate_when_unhealthy", "false"),
+        ("env.healthy_z_range", "[0.5, inf]"),
+        ("env.reset_noise_scale", "0"),
+    ])
     .unwrap();
     assert_eq!(set.env.rng, RngKind::Numpy);
     assert_eq!(set.env.terminate_when_unhealthy, Some(false));
@@ -56,7 +54,7 @@ fn the_section_is_recorded_only_when_set() {
         "{text}"
     );
     // The recorded file reads back to the same configuration.
-    let mut back = resolve_config("modern", "hopper", Algo::PPO_CLIP, 0, None, &[]).unwrap();
+    let mut back = modern_hopper(&[]).unwrap();
     let section = text
         .split("[env]")
         .nth(1)
@@ -75,16 +73,7 @@ fn the_section_is_recorded_only_when_set() {
 /// `env` is a section even when the profile leaves it empty, and its fields are not sections.
 #[test]
 fn the_env_section_and_its_fields_are_refused_for_what_they_are() {
-    let set = |key: &str| {
-        resolve_config(
-            "modern",
-            "hopper",
-            Algo::PPO_CLIP,
-            0,
-            None,
-            &sets(&[(key, "1")]),
-        )
-    };
+    let set = |key: &str| modern_hopper(&[(key, "1")]);
     let e = set("env").unwrap_err();
     assert!(
         matches!(&e, AgentError::BadValue { key, .. } if key == "env"),
@@ -101,21 +90,14 @@ fn the_env_section_and_its_fields_are_refused_for_what_they_are() {
 /// The section's numbers are reals: integers, alone or in a range, from `--set` or from a file, read as floats.
 #[test]
 fn integers_in_the_env_section_read_as_reals() {
-    let set = resolve_config(
-        "modern",
-        "hopper",
-        Algo::PPO_CLIP,
-        0,
-        None,
-        &sets(&[
-            ("env.healthy_z_range", "[1, 2]"),
-            ("env.reset_noise_scale", "0"),
-        ]),
-    )
+    let set = modern_hopper(&[
+        ("env.healthy_z_range", "[1, 2]"),
+        ("env.reset_noise_scale", "0"),
+    ])
     .unwrap();
     assert_eq!(set.env.healthy_z_range, Some([1.0, 2.0]));
     assert_eq!(set.env.reset_noise_scale, Some(0.0));
-    let mut from_file = resolve_config("modern", "hopper", Algo::PPO_CLIP, 0, None, &[]).unwrap();
+    let mut from_file = modern_hopper(&[]).unwrap();
     from_file
         .apply_toml_str(
             "[env]\nhealthy_z_range = [1, 2]\nreset_noise_scale = 0\n",
@@ -130,15 +112,7 @@ fn integers_in_the_env_section_read_as_reals() {
 /// survived, since every other test either set `rng` or left the section empty).
 #[test]
 fn the_default_stream_is_not_written_beside_a_set_key() {
-    let set = resolve_config(
-        "modern",
-        "hopper",
-        Algo::PPO_CLIP,
-        0,
-        None,
-        &sets(&[("env.reset_noise_scale", "0.01")]),
-    )
-    .unwrap();
+    let set = modern_hopper(&[("env.reset_noise_scale", "0.01")]).unwrap();
     assert_eq!(set.env.rng, RngKind::ChaCha8);
     let text = config_file_text(&set, &facts());
     let section = text
@@ -167,41 +141,18 @@ fn keys_and_values_the_task_refuses_are_typed_errors_naming_both() {
         text.contains("Walker2d-v4") && text.contains("healthy_state_range"),
         "{text}"
     );
-    let err = resolve_config(
-        "modern",
-        "hopper",
-        Algo::PPO_CLIP,
-        0,
-        None,
-        &sets(&[("env.healthy_z_range", "[2, 1]")]),
-    )
-    .unwrap_err()
-    .to_string();
+    let err = modern_hopper(&[("env.healthy_z_range", "[2, 1]")])
+        .unwrap_err()
+        .to_string();
     assert!(err.contains("Hopper-v4: healthy_z_range"), "{err}");
     for (key, value) in [
         ("env.rng", "pcg"),
         ("env.terminate_when_unhealthy", "maybe"),
     ] {
-        let err = resolve_config(
-            "modern",
-            "hopper",
-            Algo::PPO_CLIP,
-            0,
-            None,
-            &sets(&[(key, value)]),
-        )
-        .unwrap_err();
+        let err = modern_hopper(&[(key, value)]).unwrap_err();
         assert!(matches!(err, AgentError::BadValue { .. }), "{key}: {err:?}");
     }
-    let err = resolve_config(
-        "modern",
-        "hopper",
-        Algo::PPO_CLIP,
-        0,
-        None,
-        &sets(&[("env.wings", "2")]),
-    )
-    .unwrap_err();
+    let err = modern_hopper(&[("env.wings", "2")]).unwrap_err();
     assert!(matches!(err, AgentError::UnknownKey { .. }), "{err:?}");
 }
 
