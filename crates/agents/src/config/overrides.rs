@@ -100,12 +100,9 @@ impl Config {
         let leaf = parts[parts.len() - 1];
         let mut value = parse_set_value(raw_value);
         match node.get(leaf) {
-            None if OPTIONAL_FLOAT_KEYS.contains(&key) => {
-                if let toml::Value::Integer(i) = value {
-                    value = toml::Value::Float(i as f64);
-                }
-            }
-            None if OPTIONAL_INTEGER_KEYS.contains(&key) || OPTIONAL_BOOL_KEYS.contains(&key) => {}
+            None if OPTIONAL_FLOAT_KEYS.contains(&key)
+                || OPTIONAL_INTEGER_KEYS.contains(&key)
+                || OPTIONAL_BOOL_KEYS.contains(&key) => {}
             None if parts[0] == "env" && super::EnvConfig::KEYS.contains(&leaf) => {}
             None => {
                 return Err(AgentError::UnknownKey {
@@ -124,12 +121,6 @@ impl Config {
                     source_name: "--set".to_owned(),
                     reason: "this is a section; set one of its fields".to_owned(),
                 });
-            }
-            // Keep float fields floats so the recorded file reads `sigma = 1.0`.
-            Some(toml::Value::Float(_)) => {
-                if let toml::Value::Integer(i) = value {
-                    value = toml::Value::Float(i as f64);
-                }
             }
             // A numeric-looking value for a string field (`task = 1`) stays a string.
             Some(toml::Value::String(_)) => {
