@@ -1,6 +1,7 @@
 //! `Config::validate` at the edges of every domain it checks: the first value outside is refused with an
 //! `OutOfRange` error naming the key, and the value on the edge is accepted. Each expected domain is the one the key's
-//! documentation states (`docs/PROTOCOLS.md` and the doc comments of `agents::config`), not the code's output.
+//! documentation states (`docs/PROTOCOLS.md` and the doc comments of `agents::config`), not the code's output. The
+//! last tests are of how `--set` reads a value before validation: a quoted string, an unknown field.
 //!
 //! cargo-mutants found that the training tests never reached these edges (e.g. `nonzero` replaced by `Ok(())`, and
 //! γ's `> 0` replaced by `>= 0`, both survived), so each edge is pinned here on its own.
