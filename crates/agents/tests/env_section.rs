@@ -156,6 +156,32 @@ fn keys_and_values_the_task_refuses_are_typed_errors_naming_both() {
     assert!(matches!(err, AgentError::UnknownKey { .. }), "{err:?}");
 }
 
+/// An unknown env key is refused by `--set` itself, with the section's fields, although the profile leaves the
+/// section empty; and an env key's name is no key of another section (cargo-mutants: `parts[0] == "env" &&` as `||`
+/// survived, since the deserializer's "unknown field" error then refused both, from another source).
+#[test]
+fn an_unknown_env_key_is_named_with_the_sections_fields() {
+    for (key, fields) in [
+        ("env.wings", ["reset_noise_scale", "xml_file"]),
+        ("policy.reset_noise_scale", ["hidden", "std"]),
+    ] {
+        match modern_hopper(&[(key, "2")]) {
+            Err(AgentError::UnknownKey {
+                key: k,
+                source_name,
+                reason,
+            }) => {
+                assert_eq!((k.as_str(), source_name.as_str()), (key, "--set"));
+                assert!(
+                    reason.contains("fields:") && fields.iter().all(|f| reason.contains(f)),
+                    "{key}: {reason}"
+                );
+            }
+            other => panic!("{key}: expected UnknownKey from --set, got {other:?}"),
+        }
+    }
+}
+
 #[test]
 fn task_options_reach_the_environment() {
     let config = EnvConfig {

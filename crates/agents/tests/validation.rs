@@ -108,6 +108,31 @@ fn sizes_at_their_bounds() {
     assert_refused(&[("critic.hidden", "[0]")], "critic.hidden");
     assert_accepted(&[("policy.hidden", "[1]"), ("critic.hidden", "[1, 1]")]);
 
+    // A network's parameters (weights and biases) are bounded by MAX_NETWORK_PARAMS = 2²⁴ = 16,777,216. Hopper-v4
+    // observes 11 numbers and acts with 3. A critic 11 → h → 1 has 11h + h + h + 1 = 13h + 1 parameters: exactly
+    // the bound at h = 1,290,555.
+    assert_accepted(&[("critic.hidden", "[1290555]")]);
+    assert_refused(&[("critic.hidden", "[1290556]")], "critic.hidden");
+    // Two layers, 11 → 4094 → 4094 → 1: 12·4094 + 4094·4094 + 2·4094 + 1 = 16,818,153, over it; 11 → 4000 → 4000
+    // → 1: 16,056,001, within.
+    assert_refused(&[("critic.hidden", "[4094, 4094]")], "critic.hidden");
+    assert_accepted(&[("critic.hidden", "[4000, 4000]")]);
+    // The policy's outputs are 3 means with a state-independent σ, 6 with a softplus-tanh σ head: 11 → 932,068 → 3 has
+    // 15h + 3 = 13,981,023 parameters, within; with 6 outputs 18h + 6 = 16,777,230, over; 932,067 gives
+    // 16,777,212, within.
+    assert_accepted(&[("policy.hidden", "[932068]")]);
+    assert_refused(
+        &[
+            ("policy.hidden", "[932068]"),
+            ("policy.std", "softplus-tanh"),
+        ],
+        "policy.hidden",
+    );
+    assert_accepted(&[
+        ("policy.hidden", "[932067]"),
+        ("policy.std", "softplus-tanh"),
+    ]);
+
     let max_envs = MAX_NUM_ENVS.to_string();
     let over_envs = (MAX_NUM_ENVS + 1).to_string();
     // MAX_NUM_ENVS environments of MAX_BATCH_SIZE / MAX_NUM_ENVS steps fill the largest batch exactly.

@@ -109,7 +109,12 @@ impl Config {
                     key: key.to_owned(),
                     source_name: "--set".to_owned(),
                     reason: format!("no field `{leaf}` here; fields: {}", {
-                        let mut k: Vec<&str> = node.keys().map(String::as_str).collect();
+                        // The env section holds only the keys that are set, so its fields are the section's own.
+                        let mut k: Vec<&str> = if parts[0] == "env" {
+                            super::EnvConfig::KEYS.to_vec()
+                        } else {
+                            node.keys().map(String::as_str).collect()
+                        };
                         k.sort_unstable();
                         k.join(", ")
                     }),
