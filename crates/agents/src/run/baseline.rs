@@ -203,6 +203,37 @@ mod tests {
         }
     }
 
+    /// A uniform action lies within 10⁻³ of its range of either bound with probability 2 · 10⁻³ (the saturation
+    /// tolerance, `runs::SATURATION_TOLERANCE`): over 500 Pendulum episodes of 200 steps (10⁵ components, so about
+    /// 200 ± 14 hits) the random policy's share is 2 · 10⁻³ within ±25 % (cargo-mutants: counting only the upper
+    /// bound, share 10⁻³, and only actions at both bounds at once, share 0, survived).
+    #[test]
+    fn the_random_policy_saturates_at_both_bounds() {
+        let eval = evaluate(Task::Pendulum, Baseline::Random, 500, 200, 11).unwrap();
+        assert!(eval.terms.iter().all(|t| t.length == 200));
+        let share = eval.terms.iter().map(|t| t.saturated).sum::<f64>() / eval.terms.len() as f64;
+        assert!((share - 2e-3).abs() < 0.5e-3, "saturated share {share}");
+    }
+
+    /// `eval.json` says which policy acted: the zero action is deterministic, the random one is not.
+    #[test]
+    fn the_written_evaluation_names_its_mode() {
+        let dir = std::env::temp_dir().join(format!("agents-baseline-mode-{}", std::process::id()));
+        let profile = ProfileName {
+            name: "quick",
+            variant: None,
+        };
+        for baseline in [Baseline::Zero, Baseline::Random] {
+            let run = dir.join(baseline.name());
+            write_run(&run, profile, Task::Pendulum, baseline, 2, 10, 0).unwrap();
+            let text = std::fs::read_to_string(run.join(files::EVAL)).unwrap();
+            let eval: EvalResult = serde_json::from_str(&text).unwrap();
+            assert_eq!(eval.deterministic, baseline == Baseline::Zero, "{text}");
+            assert_eq!(eval.episodes, 2);
+        }
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+
     #[cfg(feature = "mujoco")]
     #[test]
     fn zero_action_hopper_earns_the_healthy_reward() {

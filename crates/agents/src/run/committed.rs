@@ -180,3 +180,125 @@ fn same_folder(a: &Path, b: &Path) -> bool {
         _ => false,
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use std::path::{Path, PathBuf};
+
+    use runs::{RunKey, RunRecord};
+
+    use super::{Expected, compare, compare_run, find, find_cell, recorded_config};
+    use crate::config::{Algo, Config};
+
+    /// The repository's committed records, `docs/results/`.
+    fn tree() -> PathBuf {
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/results")
+    }
+
+    /// `paper` on Hopper with PPO-Clip, the settings its committed seeds 0–3 were trained with, and `--set` pairs.
+    fn paper_clip(seed: u64, sets: &[(&str, &str)]) -> Config {
+        let sets: Vec<(String, String)> = sets
+            .iter()
+            .map(|&(k, v)| (k.to_owned(), v.to_owned()))
+            .collect();
+        crate::run::resolve_config("paper", "hopper", Algo::PPO_CLIP, seed, None, &sets).unwrap()
+    }
+
+    fn trained(config: Config) -> Expected {
+        Expected::Trained(Box::new(config))
+    }
+
+    /// A record stands for its own run under its own settings: another seed's or another budget's configuration
+    /// finds nothing, and the record's configuration reads back (cargo-mutants: `recorded_config` → `Ok(None)`
+    /// survived the crate's tests, which reach these records only through xtask's).
+    #[test]
+    fn a_record_stands_for_its_run_under_its_settings() {
+        let run = RunKey::new("paper", "hopper", "ppo-clip", 1);
+        let record = find(&tree(), &run, &trained(paper_clip(1, &[])))
+            .expect("docs/results/paper/hopper/ppo-clip/seed-1 is committed");
+        assert_eq!(record.key(), run);
+        let stored = recorded_config(&record)
+            .unwrap()
+            .expect("a trained run records its configuration");
+        assert_eq!(stored.first_difference(&paper_clip(1, &[])), None);
+        assert!(find(&tree(), &run, &trained(paper_clip(2, &[]))).is_none());
+        assert!(
+            find(
+                &tree(),
+                &run,
+                &trained(paper_clip(1, &[("run.budget", "7")]))
+            )
+            .is_none()
+        );
+    }
+
+    /// A cell's other seeds are its committed seeds but the run's own, in seed order, matched for their own seed
+    /// (cargo-mutants: keeping only the run's own seed survived).
+    #[test]
+    fn a_cell_holds_the_other_seeds() {
+        let run = RunKey::new("paper", "hopper", "ppo-clip", 1);
+        let seeds: Vec<u64> = find_cell(&tree(), &run, &trained(paper_clip(1, &[])))
+            .iter()
+            .map(|r| r.key().seed)
+            .collect();
+        assert_eq!(seeds, [0, 2, 3]);
+        let other_budget = trained(paper_clip(1, &[("run.budget", "7")]));
+        assert!(find_cell(&tree(), &run, &other_budget).is_empty());
+    }
+
+    /// A baseline's record has no configuration, and stands for a baseline of its episode cap and test episodes
+    /// only (`quick`'s random policy: a cap of 120 steps and 20 test episodes, from its record).
+    #[test]
+    fn a_baseline_record_is_matched_by_its_cap_and_episodes() {
+        let run = RunKey::new("quick", "hopper", "random", 0);
+        let record = RunRecord::read(&run.dir(&tree()).join(runs::record::RECORD_FILE)).unwrap();
+        assert!(recorded_config(&record).unwrap().is_none());
+        let baseline = |episode_cap, episodes| Expected::Baseline {
+            episode_cap,
+            episodes,
+        };
+        assert!(baseline(120, 20).matches(&record, false));
+        assert!(!baseline(121, 20).matches(&record, false));
+        assert!(!baseline(120, 21).matches(&record, false));
+        assert!(!trained(paper_clip(0, &[])).matches(&record, false));
+    }
+
+    /// The committed folder itself is not compared with itself, and a copy of it elsewhere is compared and agrees
+    /// (cargo-mutants: `same_folder` → `true`, and leaving the comparison's `tree` empty, survived).
+    #[test]
+    fn a_copy_is_compared_and_the_committed_folder_is_not() {
+        let run = RunKey::new("paper", "hopper", "ppo-clip", 1);
+        let committed = run.dir(&tree());
+        let config = paper_clip(1, &[]);
+        let itself = compare_run(&committed, &tree(), &config);
+        assert_eq!((itself.compared, itself.without_record), (0, 0));
+        // The comparison names the tree it was made against, as the report line prints it.
+        assert_eq!(itself.tree, tree().display().to_string());
+
+        let copy =
+            std::env::temp_dir().join(format!("agents-committed-copy-{}", std::process::id()));
+        std::fs::create_dir_all(&copy).unwrap();
+        std::fs::copy(
+            committed.join(runs::record::RECORD_FILE),
+            copy.join(runs::record::RECORD_FILE),
+        )
+        .unwrap();
+        let against = compare_run(&copy, &tree(), &config);
+        std::fs::remove_dir_all(&copy).unwrap();
+        assert_eq!(
+            (
+                against.compared,
+                against.identical(),
+                against.without_record
+            ),
+            (1, 1, 0),
+            "{:?}",
+            against.differing
+        );
+
+        // A grid whose results root is the tree compares nothing.
+        let grid = compare(&tree(), &tree(), &[(run, trained(config))], None);
+        assert_eq!((grid.compared, grid.without_record), (0, 0));
+        assert_eq!(grid.tree, tree().display().to_string());
+    }
+}

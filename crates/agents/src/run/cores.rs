@@ -154,4 +154,38 @@ mod tests {
             );
         }
     }
+
+    /// A `--jobs` that fits is kept as asked, up to exactly the cores, without a note (cargo-mutants: lowering every
+    /// `--jobs`, and lowering one equal to the fit, survived).
+    #[test]
+    fn a_jobs_count_that_fits_is_kept() {
+        let cores = (8, "test");
+        for jobs in [1, 3, 8] {
+            let layout = Layout::choose(Some(jobs), 1, 1, cores).unwrap();
+            assert_eq!((layout.jobs, layout.threads), (jobs, 1));
+            assert!(layout.notes.is_empty(), "{layout:?}");
+        }
+        let exact = Layout::choose(Some(4), 2, 2, cores).unwrap();
+        assert_eq!((exact.jobs, exact.threads), (4, 2));
+        assert!(exact.notes.is_empty(), "{exact:?}");
+    }
+
+    /// The count is Slurm's allocation where the variable is set, else the machine's available parallelism, and
+    /// names its source (cargo-mutants: a constant `(1, _)` survived). The variable is read, not set, since tests
+    /// run on threads of one process.
+    #[test]
+    fn available_cores_name_their_source() {
+        let (cores, source) = super::available_cores();
+        let slurm = std::env::var("SLURM_CPUS_PER_TASK")
+            .ok()
+            .and_then(|v| v.trim().parse::<usize>().ok())
+            .filter(|&n| n > 0);
+        match slurm {
+            Some(n) => assert_eq!((cores, source), (n, "SLURM_CPUS_PER_TASK")),
+            None => {
+                let machine = std::thread::available_parallelism().map_or(1, usize::from);
+                assert_eq!((cores, source), (machine, "available parallelism"));
+            }
+        }
+    }
 }

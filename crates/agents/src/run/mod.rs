@@ -311,3 +311,19 @@ fn default_env(config: &Config) -> Result<Box<dyn Env + Send>> {
     )
     .map_err(|e| AgentError::Env(e.to_string()))
 }
+
+#[cfg(test)]
+mod tests {
+    use crate::config::Algo;
+
+    /// `cargo xtask train` without `--out` writes to `results/<profile>/<task>/<algo>/seed-<seed>` (cargo-mutants:
+    /// an empty path survived).
+    #[test]
+    fn the_default_run_folder_is_under_results() {
+        let config = super::resolve_config("quick", "hopper", Algo::PPO_KL, 3, None, &[]).unwrap();
+        assert_eq!(
+            super::default_out_dir(&config),
+            std::path::Path::new("results/quick/hopper/ppo-kl/seed-3")
+        );
+    }
+}

@@ -84,3 +84,43 @@ impl ReachTrace {
         Ok(self.path)
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::ReachTrace;
+    use crate::config::Algo;
+    use crate::error::AgentError;
+
+    /// Discarding the trace of an already finished run removes its file and says why it is refused (cargo-mutants:
+    /// `discard` → `Ok(())` survived); a configuration without an output-space penalty has nothing to trace.
+    #[test]
+    fn a_discarded_trace_is_removed_and_refused() {
+        let sets = [("cim.space".to_owned(), "outputs".to_owned())];
+        let config =
+            crate::run::resolve_config("modern", "hopper", Algo::PPO_CIM, 0, None, &sets).unwrap();
+        let path =
+            std::env::temp_dir().join(format!("agents-reach-trace-{}.csv", std::process::id()));
+        let trace = ReachTrace::create(&path, &config).unwrap();
+        assert!(path.is_file());
+        match trace.discard() {
+            Err(AgentError::RunFolder { path: p, reason }) => {
+                assert_eq!(p, path);
+                assert!(reason.contains("already finished"), "{reason}");
+            }
+            other => panic!("expected RunFolder, got {other:?}"),
+        }
+        assert!(!path.exists(), "the discarded trace is removed");
+
+        let clip =
+            crate::run::resolve_config("modern", "hopper", Algo::PPO_CLIP, 0, None, &[]).unwrap();
+        let err = ReachTrace::create(&path, &clip).unwrap_err();
+        assert!(
+            matches!(err, AgentError::BadValue { ref key, .. } if key == "cim.space"),
+            "{err:?}"
+        );
+        assert!(
+            !path.exists(),
+            "nothing is written for a refused configuration"
+        );
+    }
+}
