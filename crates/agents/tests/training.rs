@@ -223,6 +223,16 @@ fn resume_equals_uninterrupted_on(
             .iter()
             .all(|p| p.restored_episodes == 0 && p.restored_env_steps == 0)
     );
+    // The budget's fraction done rises from above 0 to exactly 1 at the last update (cargo-mutants: a constant 0
+    // or 1 survived).
+    let fractions: Vec<f64> = straight_reports.iter().map(|p| p.fraction).collect();
+    assert!(
+        fractions.len() >= 2,
+        "{task} {profile} {algo}: {fractions:?}"
+    );
+    assert!(fractions[0] > 0.0 && fractions[0] < 1.0, "{fractions:?}");
+    assert!(fractions.windows(2).all(|w| w[0] <= w[1]), "{fractions:?}");
+    assert_eq!(fractions.last(), Some(&1.0), "{fractions:?}");
 
     let resumed = tmp(&format!("resumed-{tag}"));
     // A crash right after update `crash_after` (one row past the checkpoint, so resume must cut it off).
@@ -286,7 +296,9 @@ fn resume_equals_uninterrupted_on(
         bits(q.log_std_param()),
         "{label}: log-std"
     );
-    // Running again on a finished folder trains nothing.
+    // Running again on a finished folder trains nothing; its checkpoint says it finished (cargo-mutants:
+    // `checkpoint_finished` → `Ok(false)` survived, since the tests read it only mid-run).
+    assert!(run::checkpoint_finished(&resumed).unwrap(), "{label}");
     assert!(
         run::train(&cfg, &resumed, |_| panic!("no update expected"))
             .unwrap()

@@ -264,7 +264,8 @@ mod tests {
     }
 
     /// The committed folder itself is not compared with itself, and a copy of it elsewhere is compared and agrees
-    /// (cargo-mutants: `same_folder` → `true`, and leaving the comparison's `tree` empty, survived).
+    /// (cargo-mutants: `same_folder` → `true`, leaving the comparison's `tree` empty, and not counting a run without a
+    /// record, survived).
     #[test]
     fn a_copy_is_compared_and_the_committed_folder_is_not() {
         let run = RunKey::new("paper", "hopper", "ppo-clip", 1);
@@ -284,7 +285,10 @@ mod tests {
         )
         .unwrap();
         let against = compare_run(&copy, &tree(), &config);
+        // A run of settings no record holds counts as without one.
+        let other = compare_run(&copy, &tree(), &paper_clip(1, &[("run.budget", "7")]));
         std::fs::remove_dir_all(&copy).unwrap();
+        assert_eq!((other.compared, other.without_record), (0, 1));
         assert_eq!(
             (
                 against.compared,

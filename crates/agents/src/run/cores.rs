@@ -12,16 +12,20 @@ pub const MAX_JOBS: usize = 1024;
 /// The cores this process may use, and where the number comes from: the Slurm allocation (`SLURM_CPUS_PER_TASK`,
 /// set inside a job that asked for `--cpus-per-task`) where set, else `std::thread::available_parallelism`.
 pub fn available_cores() -> (usize, &'static str) {
-    let slurm = std::env::var("SLURM_CPUS_PER_TASK")
-        .ok()
+    cores_from(std::env::var("SLURM_CPUS_PER_TASK").ok().as_deref(), || {
+        std::thread::available_parallelism().map_or(1, usize::from)
+    })
+}
+
+/// [`available_cores`] from the value of `SLURM_CPUS_PER_TASK` (used when it is a positive integer) and the
+/// machine's count.
+fn cores_from(slurm: Option<&str>, machine: impl FnOnce() -> usize) -> (usize, &'static str) {
+    match slurm
         .and_then(|v| v.trim().parse::<usize>().ok())
-        .filter(|&n| n > 0);
-    match slurm {
+        .filter(|&n| n > 0)
+    {
         Some(n) => (n, "SLURM_CPUS_PER_TASK"),
-        None => (
-            std::thread::available_parallelism().map_or(1, usize::from),
-            "available parallelism",
-        ),
+        None => (machine(), "available parallelism"),
     }
 }
 
@@ -170,22 +174,29 @@ mod tests {
         assert!(exact.notes.is_empty(), "{exact:?}");
     }
 
-    /// The count is Slurm's allocation where the variable is set, else the machine's available parallelism, and
-    /// names its source (cargo-mutants: a constant `(1, _)` survived). The variable is read, not set, since tests
-    /// run on threads of one process.
+    /// The count is Slurm's allocation where `SLURM_CPUS_PER_TASK` is a positive integer, else the machine's, and
+    /// names its source (cargo-mutants: a constant `(1, _)`, and accepting an allocation of 0, survived).
     #[test]
-    fn available_cores_name_their_source() {
-        let (cores, source) = super::available_cores();
-        let slurm = std::env::var("SLURM_CPUS_PER_TASK")
-            .ok()
-            .and_then(|v| v.trim().parse::<usize>().ok())
-            .filter(|&n| n > 0);
-        match slurm {
-            Some(n) => assert_eq!((cores, source), (n, "SLURM_CPUS_PER_TASK")),
-            None => {
-                let machine = std::thread::available_parallelism().map_or(1, usize::from);
-                assert_eq!((cores, source), (machine, "available parallelism"));
-            }
+    fn cores_come_from_slurm_where_it_allocates_some() {
+        use super::cores_from;
+        let machine = || 8;
+        assert_eq!(cores_from(Some("4"), machine), (4, "SLURM_CPUS_PER_TASK"));
+        assert_eq!(
+            cores_from(Some(" 3\n"), machine),
+            (3, "SLURM_CPUS_PER_TASK")
+        );
+        for unusable in [None, Some("0"), Some(""), Some("two"), Some("-1")] {
+            assert_eq!(
+                cores_from(unusable, machine),
+                (8, "available parallelism"),
+                "{unusable:?}"
+            );
         }
+        // The process's own count reads the same way.
+        let (cores, source) = super::available_cores();
+        assert!(cores >= 1, "{source}");
+        let slurm = std::env::var("SLURM_CPUS_PER_TASK").ok();
+        let machine = std::thread::available_parallelism().map_or(1, usize::from);
+        assert_eq!((cores, source), cores_from(slurm.as_deref(), || machine));
     }
 }
