@@ -176,6 +176,35 @@ fn the_event_series_equal_metrics_csv() {
     }
 }
 
+/// σ is recovered from the entropy per action dimension, so a task of several actions tells it apart from the
+/// entropy's total (cargo-mutants: `entropy / act_dim` as `entropy * act_dim` survived on Pendulum's one action),
+/// and the events carry Unix wall times.
+#[test]
+fn sigma_per_action_dimension_and_unix_wall_times_on_hopper() {
+    let sets: Vec<(String, String)> = short("paper")
+        .iter()
+        .chain(&[("run.budget", "2")])
+        .map(|(k, v)| (k.to_string(), v.to_string()))
+        .collect();
+    let cfg = run::resolve_config("paper", "hopper", Algo::PPO_CLIP, 0, None, &sets).unwrap();
+    let dir = tmp("sigma-hopper");
+    let before = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_secs_f64();
+    run::train(&cfg, &dir, |_| {}).unwrap();
+    assert_events_match_logs(&dir, &cfg, 3);
+    // An event's wall time is a Unix time: the run's start plus its own wall time (cargo-mutants: a clock of 0
+    // survived, since the other tests compare wall times only with each other). 1 s covers the clock's rounding.
+    for (_, wall, _) in events(&dir) {
+        assert!(
+            wall >= before - 1.0 && wall <= before + 3600.0,
+            "wall time {wall}, run started at {before}"
+        );
+    }
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
 /// Everything but the wall-clock values (the event's wall time and `charts/SPS`), per event.
 fn events_without_wall_time(dir: &Path) -> Vec<(i64, Vec<(String, u64)>)> {
     events(dir)
