@@ -77,9 +77,11 @@ impl Config {
                 reason: "empty key segment".to_owned(),
             });
         }
-        if parts[0] == "env" {
-            // The `env` section is written only when set, so the table may lack it; with it in place, `env` alone
-            // and `env.<key>.<more>` are refused for what they are (a section, a field that is not a section).
+        // The `env` section is written only with the keys that are set, so the table may lack it or some of its
+        // fields: its fields are its declared keys. With the section in place, `env` alone and `env.<key>.<more>`
+        // are refused for what they are (a section, a field that is not a section).
+        let env_keys = (parts[0] == "env").then_some(&super::EnvConfig::KEYS[..]);
+        if env_keys.is_some() {
             table
                 .entry("env")
                 .or_insert_with(|| toml::Value::Table(toml::Table::new()));
@@ -103,17 +105,15 @@ impl Config {
             None if OPTIONAL_FLOAT_KEYS.contains(&key)
                 || OPTIONAL_INTEGER_KEYS.contains(&key)
                 || OPTIONAL_BOOL_KEYS.contains(&key) => {}
-            None if parts[0] == "env" && super::EnvConfig::KEYS.contains(&leaf) => {}
+            None if env_keys.is_some_and(|keys| keys.contains(&leaf)) => {}
             None => {
                 return Err(AgentError::UnknownKey {
                     key: key.to_owned(),
                     source_name: "--set".to_owned(),
                     reason: format!("no field `{leaf}` here; fields: {}", {
-                        // The env section holds only the keys that are set, so its fields are the section's own.
-                        let mut k: Vec<&str> = if parts[0] == "env" {
-                            super::EnvConfig::KEYS.to_vec()
-                        } else {
-                            node.keys().map(String::as_str).collect()
+                        let mut k: Vec<&str> = match env_keys {
+                            Some(keys) => keys.to_vec(),
+                            None => node.keys().map(String::as_str).collect(),
                         };
                         k.sort_unstable();
                         k.join(", ")
