@@ -218,7 +218,7 @@ mod tests {
     /// `eval.json` says which policy acted: the zero action is deterministic, the random one is not.
     #[test]
     fn the_written_evaluation_names_its_mode() {
-        let dir = std::env::temp_dir().join(format!("agents-baseline-mode-{}", std::process::id()));
+        let dir = crate::run::scratch("baseline-mode");
         let profile = ProfileName {
             name: "quick",
             variant: None,

@@ -276,8 +276,7 @@ mod tests {
         // The comparison names the tree it was made against, as the report line prints it.
         assert_eq!(itself.tree, tree().display().to_string());
 
-        let copy =
-            std::env::temp_dir().join(format!("agents-committed-copy-{}", std::process::id()));
+        let copy = crate::run::scratch("committed-copy");
         std::fs::create_dir_all(&copy).unwrap();
         std::fs::copy(
             committed.join(runs::record::RECORD_FILE),

@@ -180,13 +180,7 @@ mod tests {
 
     use super::*;
     use crate::config::Algo;
-    use crate::run::{resolve_config, train};
-
-    fn scratch(name: &str) -> std::path::PathBuf {
-        let dir = std::env::temp_dir().join(format!("agents-folder-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        dir
-    }
+    use crate::run::{resolve_config, scratch, train};
 
     /// A fresh run records its training CPU time (positive, and at most its wall time: one thread cannot run longer
     /// than the clock, 10 ms allowed for the two clocks' granularity). A run interrupted and resumed from a
@@ -205,7 +199,7 @@ mod tests {
         .collect();
         let config = resolve_config("paper", "pendulum", Algo::PPO_CLIP, 0, None, &sets).unwrap();
 
-        let straight = scratch("straight");
+        let straight = scratch("folder-straight");
         let summary = train(&config, &straight, |_| {}).unwrap();
         let (cpu, wall) = (summary.info.cpu_time_s, summary.info.wall_time_s.unwrap());
         if super::super::thread_cpu_seconds().is_some() {
@@ -216,7 +210,7 @@ mod tests {
             );
         }
 
-        let resumed = scratch("resumed");
+        let resumed = scratch("folder-resumed");
         let crashed = catch_unwind(AssertUnwindSafe(|| {
             train(&config, &resumed, |p| {
                 assert!(p.updates != 3, "simulated crash")

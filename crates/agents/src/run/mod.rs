@@ -312,6 +312,15 @@ fn default_env(config: &Config) -> Result<Box<dyn Env + Send>> {
     .map_err(|e| AgentError::Env(e.to_string()))
 }
 
+/// A fresh path for one unit test under `run`: `agents-<name>-<pid>` in the system's temporary directory, with
+/// whatever an earlier test process left there removed.
+#[cfg(test)]
+pub(crate) fn scratch(name: &str) -> PathBuf {
+    let path = std::env::temp_dir().join(format!("agents-{name}-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&path);
+    path
+}
+
 #[cfg(test)]
 mod tests {
     use crate::config::Algo;

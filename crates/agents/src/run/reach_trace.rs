@@ -98,8 +98,7 @@ mod tests {
         let sets = [("cim.space".to_owned(), "outputs".to_owned())];
         let config =
             crate::run::resolve_config("modern", "hopper", Algo::PPO_CIM, 0, None, &sets).unwrap();
-        let path =
-            std::env::temp_dir().join(format!("agents-reach-trace-{}.csv", std::process::id()));
+        let path = crate::run::scratch("reach-trace.csv");
         let trace = ReachTrace::create(&path, &config).unwrap();
         assert!(path.is_file());
         match trace.discard() {

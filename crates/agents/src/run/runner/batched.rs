@@ -354,18 +354,11 @@ impl Runner {
 #[cfg(test)]
 mod tests {
     use std::panic::{AssertUnwindSafe, catch_unwind};
-    use std::path::{Path, PathBuf};
+    use std::path::Path;
 
     use crate::config::{Algo, Config};
     use crate::run::folder::{encode_state, load_state};
-    use crate::run::{files, resolve_config, train_with_threads};
-
-    fn scratch(name: &str) -> PathBuf {
-        let dir =
-            std::env::temp_dir().join(format!("agents-batched-{name}-{}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        dir
-    }
+    use crate::run::{files, resolve_config, scratch, train_with_threads};
 
     /// `modern` on `task` with 4 envs, 64 steps per env per update (batches of 256), 5 updates, a checkpoint every 2.
     fn four_envs(task: &str, algo: Algo) -> Config {
@@ -431,8 +424,8 @@ mod tests {
         for task in ["pendulum", "hopper"] {
             let config = four_envs(task, Algo::PPO_CLIP);
             let (one, two) = (
-                scratch(&format!("t1-{task}")),
-                scratch(&format!("t2-{task}")),
+                scratch(&format!("batched-t1-{task}")),
+                scratch(&format!("batched-t2-{task}")),
             );
             train_with_threads(&config, &one, 1, |_| {}).unwrap();
             let summary = train_with_threads(&config, &two, 2, |_| {}).unwrap();
@@ -445,7 +438,7 @@ mod tests {
             let mut single = config.clone();
             single.run.num_envs = 1;
             single.update.batch_size = 256;
-            let alone = scratch(&format!("n1-{task}"));
+            let alone = scratch(&format!("batched-n1-{task}"));
             train_with_threads(&single, &alone, 2, |_| {}).unwrap();
             assert!(read(&alone.join(files::EPISODES)) != read(&one.join(files::EPISODES)));
             let alone_text = String::from_utf8(read(&alone.join(files::CONFIG))).unwrap();
@@ -463,9 +456,9 @@ mod tests {
     fn resume_mid_rollout_equals_uninterrupted() {
         for (task, algo) in [("pendulum", Algo::PPO_KL), ("hopper", Algo::PPO_CIM)] {
             let config = four_envs(task, algo);
-            let straight = scratch(&format!("straight-{task}"));
+            let straight = scratch(&format!("batched-straight-{task}"));
             train_with_threads(&config, &straight, 1, |_| {}).unwrap();
-            let resumed = scratch(&format!("resumed-{task}"));
+            let resumed = scratch(&format!("batched-resumed-{task}"));
             let crashed = catch_unwind(AssertUnwindSafe(|| {
                 train_with_threads(&config, &resumed, 2, |p| {
                     assert!(p.updates != 3, "simulated crash")
