@@ -17,11 +17,15 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn config(profile: &str, algo: Algo, sets: &[(&str, &str)]) -> Config {
+    config_on("pendulum", profile, algo, sets)
+}
+
+fn config_on(task: &str, profile: &str, algo: Algo, sets: &[(&str, &str)]) -> Config {
     let sets: Vec<(String, String)> = sets
         .iter()
         .map(|(k, v)| (k.to_string(), v.to_string()))
         .collect();
-    run::resolve_config(profile, "pendulum", algo, 0, None, &sets).unwrap()
+    run::resolve_config(profile, task, algo, 0, None, &sets).unwrap()
 }
 
 /// A short `modern` run (six 256-step updates, a checkpoint every two) and a short `paper` one (six episodes).
@@ -181,12 +185,7 @@ fn the_event_series_equal_metrics_csv() {
 /// and the events carry Unix wall times.
 #[test]
 fn sigma_per_action_dimension_and_unix_wall_times_on_hopper() {
-    let sets: Vec<(String, String)> = short("paper")
-        .iter()
-        .chain(&[("run.budget", "2")])
-        .map(|(k, v)| (k.to_string(), v.to_string()))
-        .collect();
-    let cfg = run::resolve_config("paper", "hopper", Algo::PPO_CLIP, 0, None, &sets).unwrap();
+    let cfg = config_on("hopper", "paper", Algo::PPO_CLIP, &short("paper"));
     let dir = tmp("sigma-hopper");
     let before = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
