@@ -219,6 +219,15 @@ pub enum AgentError {
     /// An error from `divergence`.
     #[error("divergence: {0}")]
     Divergence(String),
+    /// A rollout whose bootstrap rows are not the rows that need V(s_{t+1}) ([`crate::trainer::Rollout::check_bootstraps`]):
+    /// a caller bug in a hand-built rollout, reported instead of read as V = 0.
+    #[error("rollout row {row} {reason}")]
+    RolloutBootstrap {
+        /// The first row whose bootstrap entry is wrong.
+        row: usize,
+        /// What is wrong with it.
+        reason: &'static str,
+    },
     /// Inconsistent sizes handed to a library function (a caller bug, reported instead of panicking).
     #[error("shape mismatch in {what}: expected {expected}, got {got}")]
     Shape {

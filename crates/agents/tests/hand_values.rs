@@ -618,6 +618,26 @@ fn an_update_on_an_empty_rollout_is_a_shape_error_naming_it() {
     );
 }
 
+/// A rollout whose truncated last row lost its bootstrap is refused by name before anything is computed, and the
+/// agent is left as it was (the same rollout with its bootstrap then updates it).
+#[test]
+fn an_update_on_a_rollout_missing_a_bootstrap_is_refused_naming_the_row() {
+    let (mut agent, rollout, mut rng) = kl_agent(0.1, BetaRule::Paper);
+    let mut missing = rollout.clone();
+    missing.bootstrap_rows.clear();
+    missing.bootstrap_obs.clear();
+    let e = agent.update(&missing, &mut rng, 1.0, 0).unwrap_err();
+    assert!(
+        matches!(&e, agents::AgentError::RolloutBootstrap { row, .. } if *row == T - 1),
+        "{e}"
+    );
+    assert!(
+        e.to_string().starts_with(&format!("rollout row {}", T - 1)),
+        "{e}"
+    );
+    agent.update(&rollout, &mut rng, 1.0, 0).unwrap();
+}
+
 /// `advantage.normalize_per_minibatch` only chooses where normalisation happens: without `advantage.normalize` it
 /// changes nothing, and with it (over minibatches of 10 of 24 transitions) it changes the update.
 #[test]

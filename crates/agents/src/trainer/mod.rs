@@ -166,6 +166,7 @@ impl Agent {
                 got: 0,
             });
         }
+        rollout.check_bootstraps()?;
         // 1.–2. The old policy's outputs and the advantages and critic targets from the pre-update values.
         let old = self.old_policy(rollout)?;
         let targets = self.targets(rollout)?;

@@ -1,5 +1,7 @@
 //! The rollout buffer: the transitions collected since the last update, with the rows that need a bootstrap value.
 
+use crate::{AgentError, Result};
+
 /// Transitions collected since the last update, in order. With several environments the buffer holds one
 /// contiguous *segment* per environment, env 0's steps first ([`Rollout::append_segment`]); advantages are estimated
 /// within each segment, never across two.
@@ -111,9 +113,40 @@ impl Rollout {
             .collect()
     }
 
-    /// Whether the last row still needs a bootstrap entry.
-    pub fn last_has_bootstrap(&self) -> bool {
-        self.bootstrap_rows.last() == Some(&(self.len().wrapping_sub(1)))
+    /// Checks that the bootstrap rows are exactly the rows that need V(s_{t+1}), in order: in each segment, every
+    /// truncated row and the segment's last row, unless the episode terminated there. A missing bootstrap would
+    /// silently count as V = 0, the value of a termination; an extra one is a row the advantage never reads.
+    pub fn check_bootstraps(&self) -> Result<()> {
+        if let Some(pair) = self.bootstrap_rows.windows(2).find(|p| p[1] <= p[0]) {
+            return Err(AgentError::RolloutBootstrap {
+                row: pair[1],
+                reason: "is a bootstrap row out of order or repeated",
+            });
+        }
+        let mut given = self.bootstrap_rows.iter().copied().peekable();
+        for segment in self.segments() {
+            for t in segment.clone() {
+                let needs = !self.terminated[t] && (self.truncated[t] || t + 1 == segment.end);
+                let has = given.next_if_eq(&t).is_some();
+                if needs != has {
+                    let reason = if needs {
+                        "is truncated or ends its segment, so it needs a bootstrap value, and has none"
+                    } else if self.terminated[t] {
+                        "terminated, so it takes no bootstrap value, and has one"
+                    } else {
+                        "is inside an episode of its segment, so it takes no bootstrap value, and has one"
+                    };
+                    return Err(AgentError::RolloutBootstrap { row: t, reason });
+                }
+            }
+        }
+        match given.next() {
+            Some(row) => Err(AgentError::RolloutBootstrap {
+                row,
+                reason: "is a bootstrap row past the rollout's end",
+            }),
+            None => Ok(()),
+        }
     }
 
     /// Observation size.
@@ -124,5 +157,93 @@ impl Rollout {
     /// Action size.
     pub fn n_actions(&self) -> usize {
         self.n_actions
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Rollout;
+    use crate::AgentError;
+
+    /// A rollout of one-dimensional rows with the given (terminated, truncated) flags and bootstraps at `boot`.
+    fn rollout(flags: &[(bool, bool)], boot: &[usize]) -> Rollout {
+        let mut r = Rollout::new(1, 1);
+        for (t, &(terminated, truncated)) in flags.iter().enumerate() {
+            r.push(&[t as f32], &[0.0], 1.0, terminated, truncated);
+            if boot.contains(&t) {
+                r.push_bootstrap(&[0.5]);
+            }
+        }
+        r
+    }
+
+    fn refused_row(r: &Rollout) -> usize {
+        match r.check_bootstraps() {
+            Err(AgentError::RolloutBootstrap { row, .. }) => row,
+            other => panic!("expected a bootstrap error, got {other:?}"),
+        }
+    }
+
+    const GO: (bool, bool) = (false, false);
+    const TRUNC: (bool, bool) = (false, true);
+    const TERM: (bool, bool) = (true, false);
+
+    #[test]
+    fn truncations_and_an_open_last_row_take_bootstraps_and_terminations_do_not() {
+        assert!(
+            rollout(&[GO, TRUNC, GO, GO], &[1, 3])
+                .check_bootstraps()
+                .is_ok()
+        );
+        assert!(
+            rollout(&[GO, TERM, GO, TERM], &[])
+                .check_bootstraps()
+                .is_ok()
+        );
+        // Terminated and truncated at once (Gymnasium's TimeLimit on a terminal step) is a termination.
+        assert!(rollout(&[GO, (true, true)], &[]).check_bootstraps().is_ok());
+        assert_eq!(refused_row(&rollout(&[GO, TRUNC, GO, GO], &[3])), 1);
+        assert_eq!(refused_row(&rollout(&[GO, TRUNC, GO, GO], &[1])), 3);
+        assert_eq!(refused_row(&rollout(&[GO, TERM], &[1])), 1);
+        assert_eq!(refused_row(&rollout(&[GO, GO, GO], &[0, 2])), 0);
+        assert_eq!(refused_row(&rollout(&[GO, (true, true)], &[1])), 1);
+    }
+
+    #[test]
+    fn each_segment_bootstraps_its_own_open_end() {
+        // Env 0 runs on past its segment's end (row 1); env 1's episode ended at its segment's end (row 3).
+        let segments = |boot0: &[usize], boot1: &[usize]| {
+            let mut whole = Rollout::new(1, 1);
+            whole.append_segment(&rollout(&[GO, GO], boot0));
+            whole.append_segment(&rollout(&[GO, TRUNC], boot1));
+            whole
+        };
+        assert!(segments(&[1], &[1]).check_bootstraps().is_ok());
+        assert_eq!(refused_row(&segments(&[], &[1])), 1);
+        assert_eq!(refused_row(&segments(&[1], &[])), 3);
+        let mut ended = Rollout::new(1, 1);
+        ended.append_segment(&rollout(&[GO, TERM], &[1]));
+        ended.append_segment(&rollout(&[GO, GO], &[]));
+        assert_eq!(refused_row(&ended), 1);
+    }
+
+    #[test]
+    fn out_of_order_repeated_and_past_the_end_rows_are_refused() {
+        let mut r = rollout(&[TRUNC, GO, TRUNC], &[0, 2]);
+        r.bootstrap_rows = vec![2, 0];
+        assert_eq!(refused_row(&r), 0);
+        r.bootstrap_rows = vec![0, 0, 2];
+        assert_eq!(refused_row(&r), 0);
+        let e = r.check_bootstraps().unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "rollout row 0 is a bootstrap row out of order or repeated"
+        );
+        r.bootstrap_rows = vec![0, 2, 7];
+        let e = r.check_bootstraps().unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "rollout row 7 is a bootstrap row past the rollout's end"
+        );
     }
 }

@@ -398,6 +398,22 @@ mod tests {
         encode_state(&state).unwrap()
     }
 
+    /// The mean, standard deviation and number of the env actions of the episodes in progress at the end of a run
+    /// (from its checkpoint), over every env and step.
+    fn in_progress_action_moments(dir: &Path) -> (f64, f64, usize) {
+        let state = load_state(&dir.join(files::CHECKPOINT)).unwrap();
+        let actions: Vec<f64> = state
+            .pool_envs
+            .unwrap()
+            .iter()
+            .flat_map(|e| e.episode.actions.iter().copied())
+            .collect();
+        let n = actions.len() as f64;
+        let mean = actions.iter().sum::<f64>() / n;
+        let var = actions.iter().map(|a| (a - mean).powi(2)).sum::<f64>() / (n - 1.0);
+        (mean, var.sqrt(), actions.len())
+    }
+
     fn assert_same_files(a: &Path, b: &Path, label: &str) {
         assert_eq!(
             metrics_without_wall_time(a),
@@ -432,6 +448,18 @@ mod tests {
             assert_eq!(summary.info.updates, Some(5), "{task}");
             assert_eq!(summary.info.env_steps, Some(1280), "{task}");
             assert_same_files(&one, &two, task);
+            if task == "pendulum" {
+                // The actions are the policy's draws: N(μ ≈ 0, σ ≈ 1) clipped to Pendulum's [-2, 2]. σ starts at 1
+                // (log σ = 0) and 200 Adam steps of 3e-4 move log σ by at most 0.06; clipping at 2σ lowers the sd by
+                // under 4 %; the sample sd of 480 draws has a standard error of 0.032 and its mean 0.046. Measured:
+                // mean 0.0086, sd 0.995. All-zero actions (the pool acting without the policy) fail it.
+                let (mean, sd, n) = in_progress_action_moments(&one);
+                assert_eq!(n, 4 * 120, "each env 120 steps into its second episode");
+                assert!(
+                    mean.abs() < 0.25 && (0.8..1.2).contains(&sd),
+                    "mean {mean}, sd {sd}"
+                );
+            }
             let config_text = String::from_utf8(read(&one.join(files::CONFIG))).unwrap();
             assert!(config_text.contains("num_envs = 4"), "{config_text}");
 
