@@ -96,6 +96,12 @@ pub fn is_next(point: Point) -> bool {
     target().is_some_and(|(p, n)| p == point && COUNTS[index].load(Ordering::Relaxed) + 1 == n)
 }
 
+/// What a kill inside a write leaves of `bytes`: their first half (the `checkpoint` and `event` points write it
+/// before the kill).
+pub fn torn(bytes: &[u8]) -> &[u8] {
+    &bytes[..bytes.len() / 2]
+}
+
 fn kill_self() -> ! {
     // std has no kill(2) and this crate has no unsafe code: ask kill(1). Should that fail, abort is the next
     // closest thing (SIGABRT: no unwinding either).
@@ -118,5 +124,13 @@ mod tests {
         for bad in ["update", "update:0", "update:x", "collect:1", ""] {
             assert_eq!(parse(bad), None, "{bad}");
         }
+    }
+
+    #[test]
+    fn a_torn_write_keeps_the_first_half() {
+        assert_eq!(torn(b"0123456789"), b"01234");
+        assert_eq!(torn(b"012"), b"0");
+        assert_eq!(torn(b"0"), b"");
+        assert_eq!(torn(b""), b"");
     }
 }

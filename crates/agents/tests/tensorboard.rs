@@ -304,6 +304,18 @@ fn the_switch_turns_event_files_off_and_is_no_part_of_the_identity() {
         );
         std::fs::remove_dir_all(dir).unwrap();
     }
+    // A run that crashed before its first checkpoint starts afresh; with event files off, the crashed run's file
+    // is removed (cargo-mutants: `EventLog::open` keeping it, `||` → `&&`, survived).
+    let early = tmp("switch-early");
+    let crashed = catch_unwind(AssertUnwindSafe(|| {
+        run::train(&on, &early, |p| assert!(p.updates != 1, "simulated crash"))
+    }));
+    assert!(crashed.is_err());
+    assert_eq!(event_files(&early).unwrap().len(), 1);
+    assert!(!early.join(files::CHECKPOINT).exists());
+    run::train(&off, &early, |_| {}).unwrap();
+    assert_eq!(event_files(&early).unwrap(), Vec::<PathBuf>::new());
+    std::fs::remove_dir_all(early).unwrap();
     for dir in [dir, reference] {
         std::fs::remove_dir_all(dir).unwrap();
     }

@@ -685,6 +685,39 @@ fn nan_reward_or_observation_is_an_error_naming_the_step() {
     std::fs::remove_dir_all(dir2).unwrap();
 }
 
+/// A resume replays the checkpointed episode's actions; an env that ends the episode during the replay is not the
+/// one that was checkpointed (here a time limit of 100 steps where the run had 200), and the resume is refused
+/// naming the step, instead of training on from a state the run never reached.
+#[test]
+fn a_resume_on_an_env_that_ends_the_replayed_episode_is_refused_naming_the_step() {
+    let cfg = config(
+        "modern",
+        Algo::PPO_CLIP,
+        &[
+            ("run.budget", "256"),
+            ("update.batch_size", "64"),
+            ("update.minibatch_size", "64"),
+            ("run.checkpoint_every", "1"),
+            ("eval.episodes", "1"),
+        ],
+    );
+    let pendulum_capped_at = |cap| move || Ok(envs::make_with_limit(Task::Pendulum, cap).unwrap());
+    let dir = tmp("replay-ends-early");
+    let crashed = catch_unwind(AssertUnwindSafe(|| {
+        run::train_with_env(&cfg, &dir, &pendulum_capped_at(200), |p| {
+            assert!(p.updates != 2, "simulated crash")
+        })
+    }));
+    assert!(crashed.is_err());
+    // The checkpoint after update 2 is 128 steps into the first 200-step episode.
+    let e = run::train_with_env(&cfg, &dir, &pendulum_capped_at(100), |_| {}).unwrap_err();
+    assert!(
+        matches!(&e, AgentError::Checkpoint { reason, .. } if reason.contains("ended it at step 99")),
+        "{e}"
+    );
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
 #[test]
 fn a_nan_loss_stops_the_run_and_keeps_the_last_good_checkpoint() {
     // Rewards of 1e300 from the 5th episode on overflow the losses and gradients.

@@ -363,13 +363,43 @@ pub struct EvalResult {
 /// below any exploration noise the profiles use (σ ≥ 10⁻³ of a range of 2) and above `tanh`'s rounding to ±1 in f64.
 pub const SATURATION_TOLERANCE: f64 = 1e-3;
 
-/// Per action component, the distance from a bound within which it counts as saturated:
-/// [`SATURATION_TOLERANCE`] × (high − low).
-pub fn saturation_tolerances(low: &[f64], high: &[f64]) -> Vec<f64> {
-    low.iter()
-        .zip(high)
-        .map(|(l, h)| SATURATION_TOLERANCE * (h - l))
-        .collect()
+/// Which components of an action are saturated, for one action space: component k is when it lies at or below
+/// `low[k] + t[k]` or at or above `high[k] − t[k]`, with t[k] = [`SATURATION_TOLERANCE`] × (high[k] − low[k]) (so
+/// also beyond a bound, before clipping). The one definition the evaluation and the baselines count with.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Saturation {
+    /// low[k] + t[k].
+    lower_edge: Vec<f64>,
+    /// high[k] − t[k].
+    upper_edge: Vec<f64>,
+}
+
+impl Saturation {
+    /// The edges of the box [`low`, `high`] (one entry per action component; the shorter slice sets the size).
+    pub fn new(low: &[f64], high: &[f64]) -> Self {
+        let (lower_edge, upper_edge) = low
+            .iter()
+            .zip(high)
+            .map(|(l, h)| {
+                let t = SATURATION_TOLERANCE * (h - l);
+                (l + t, h - t)
+            })
+            .unzip();
+        Self {
+            lower_edge,
+            upper_edge,
+        }
+    }
+
+    /// How many components of `action` are saturated (`action` has one entry per component of the box).
+    pub fn count(&self, action: &[f64]) -> u64 {
+        debug_assert_eq!(action.len(), self.lower_edge.len());
+        action
+            .iter()
+            .zip(self.lower_edge.iter().zip(&self.upper_edge))
+            .map(|(a, (lo, hi))| u64::from(a <= lo || a >= hi))
+            .sum()
+    }
 }
 
 /// The name of an evaluation mode as the project's files and messages spell it: `deterministic` (the mean action)
@@ -454,6 +484,33 @@ pub fn machine_description() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The edges are inclusive and sit 10⁻³ of the range inside each bound: on [-2, 2] (t = 0.004) -1.996 and 1.996
+    /// count, -1.992 and 1.992 (2t inside) do not, and so do actions beyond the bounds; per component, on a box of
+    /// two ranges (t = 0.004 and 0.01 for [0, 10]).
+    #[test]
+    fn an_action_is_saturated_within_its_tolerance_of_either_bound() {
+        let pendulum = Saturation::new(&[-2.0], &[2.0]);
+        let (lower, upper) = (-2.0 + 1e-3 * 4.0, 2.0 - 1e-3 * 4.0);
+        for (a, counted) in [
+            (lower, 1),
+            (upper, 1),
+            (-2.0 + 2.0 * 4e-3, 0),
+            (2.0 - 2.0 * 4e-3, 0),
+            (0.0, 0),
+            (-2.0, 1),
+            (2.0, 1),
+            (-3.0, 1),
+            (3.0, 1),
+        ] {
+            assert_eq!(pendulum.count(&[a]), counted, "{a}");
+        }
+        let two = Saturation::new(&[-2.0, 0.0], &[2.0, 10.0]);
+        assert_eq!(two.count(&[0.0, 5.0]), 0);
+        assert_eq!(two.count(&[upper, 9.99]), 2);
+        assert_eq!(two.count(&[lower, 9.98]), 1);
+        assert_eq!(two.count(&[0.0, 0.01]), 1);
+    }
 
     /// One schema for writer and reader: files that lack what older writers and baselines did not write load (the
     /// former writer-side types refused them: fails before this change), and a full `run.json` is written exactly as

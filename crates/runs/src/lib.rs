@@ -67,8 +67,8 @@ pub mod tree;
 pub use error::{Error, Result};
 pub use folder::{
     CsvAppender, EPISODES_HEADER, EpisodeRow, EvalResult, METRICS_HEADER, MetricsRow, RunInfo,
-    SATURATION_TOLERANCE, machine_description, mode_name, parse_json, read_episodes, read_json,
-    read_metrics, saturation_tolerances, truncate_csv, write_json,
+    SATURATION_TOLERANCE, Saturation, machine_description, mode_name, parse_json, read_episodes,
+    read_json, read_metrics, truncate_csv, write_json,
 };
 pub use key::RunKey;
 pub use lock::RunLock;

@@ -62,7 +62,7 @@ pub fn evaluate(
     let mut returns = Vec::with_capacity(episodes.min(1 << 16));
     let mut env_steps = 0;
     let mut terms = Vec::with_capacity(episodes);
-    let tolerance = runs::saturation_tolerances(&low, &high);
+    let saturation = runs::Saturation::new(&low, &high);
     for episode in 0..episodes {
         env.reset(Some(seed.wrapping_add(episode as u64)));
         let mut episode_return = 0.0;
@@ -84,12 +84,7 @@ pub fn evaluate(
             })?;
             env_steps += 1;
             episode_return += step.reward;
-            let at_bound = action
-                .iter()
-                .zip(low.iter().zip(&high).zip(&tolerance))
-                .filter(|(a, ((l, h), t))| **a <= *l + *t || **a >= *h - *t)
-                .count();
-            detail.add_saturation(at_bound as u64, action.len() as u64);
+            detail.add_saturation(saturation.count(&action), action.len() as u64);
             detail.add_step(&step);
             if step.terminated || step.truncated {
                 break;

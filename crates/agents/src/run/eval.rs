@@ -223,8 +223,8 @@ struct EvalActor<'a> {
     action: Vec<f64>,
     low: Vec<f64>,
     high: Vec<f64>,
-    tolerance: Vec<f64>,
-    /// Action entries within `tolerance` of a bound, over the whole evaluation.
+    saturation: runs::Saturation,
+    /// Action entries at a bound ([`runs::Saturation`]), over the whole evaluation.
     saturated: u64,
     /// Action entries taken, over the whole evaluation.
     components: u64,
@@ -243,7 +243,7 @@ impl<'a> EvalActor<'a> {
             env.action_space().low().to_vec(),
             env.action_space().high().to_vec(),
         );
-        let tolerance = runs::saturation_tolerances(&low, &high);
+        let saturation = runs::Saturation::new(&low, &high);
         Self {
             policy,
             obs_norm,
@@ -260,7 +260,7 @@ impl<'a> EvalActor<'a> {
             action: vec![0.0; n],
             low,
             high,
-            tolerance,
+            saturation,
             saturated: 0,
             components: 0,
         }
@@ -283,16 +283,7 @@ impl<'a> EvalActor<'a> {
         } else {
             sample_action(&mut self.rng, &self.mean, &self.log_std, &mut self.action)?;
         }
-        let mut saturated_now = 0;
-        for (((a, l), h), t) in self
-            .action
-            .iter()
-            .zip(&self.low)
-            .zip(&self.high)
-            .zip(&self.tolerance)
-        {
-            saturated_now += u64::from(*a <= l + t || *a >= h - t);
-        }
+        let saturated_now = self.saturation.count(&self.action);
         let n = self.action.len() as u64;
         self.saturated += saturated_now;
         self.components += n;

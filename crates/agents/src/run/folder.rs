@@ -220,6 +220,10 @@ mod tests {
         // Rewrite the checkpoint as the code before CPU time wrote it: the bare state under the version-1 tag.
         let path = resumed.join(files::CHECKPOINT);
         let state = load_state(&path).unwrap();
+        assert!(
+            encode_state(&state).unwrap() == std::fs::read(&path).unwrap(),
+            "encode_state gives the bytes save_state wrote (one env)"
+        );
         assert!(state.cpu_time_s.is_some() || super::super::thread_cpu_seconds().is_none());
         nn::checkpoint::save_atomic(&path, CHECKPOINT_KIND_V1, &state).unwrap();
         assert_eq!(load_state(&path).unwrap().cpu_time_s, None);

@@ -91,6 +91,52 @@ mod tests {
     use crate::config::Algo;
     use crate::error::AgentError;
 
+    /// A traced run writes one row per update after the header: the update's 0-based index and env steps, then the
+    /// penalty's reach over the batch's 128 output differences (Pendulum: one μ and one σ in each of 64 rows), with
+    /// shares in [0, 1] (cargo-mutants: `write` → `Ok(())` survived).
+    #[test]
+    fn a_traced_run_writes_one_row_per_update() {
+        let sets: Vec<(String, String)> = [
+            ("cim.space", "outputs"),
+            ("run.budget", "128"),
+            ("update.batch_size", "64"),
+            ("update.minibatch_size", "64"),
+            ("eval.episodes", "1"),
+        ]
+        .iter()
+        .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
+        .collect();
+        let config =
+            crate::run::resolve_config("modern", "pendulum", Algo::PPO_CIM, 0, None, &sets)
+                .unwrap();
+        let (dir, path) = (
+            crate::run::scratch("reach-trace-run"),
+            crate::run::scratch("reach-trace-rows.csv"),
+        );
+        let mut trace = ReachTrace::create(&path, &config).unwrap();
+        crate::run::train(&config, &dir, |p| trace.write(p).unwrap()).unwrap();
+        let text = std::fs::read_to_string(trace.finish().unwrap()).unwrap();
+        let lines: Vec<&str> = text.lines().collect();
+        assert_eq!(lines.len(), 3, "{text}");
+        assert_eq!(lines[0], ReachTrace::HEADER);
+        for (update, line) in lines[1..].iter().enumerate() {
+            let fields: Vec<&str> = line.split(',').collect();
+            assert_eq!(fields.len(), 7, "{line}");
+            let steps = 64 * (update + 1);
+            assert_eq!(
+                fields[..3],
+                [&update.to_string(), &steps.to_string(), "128"],
+                "{line}"
+            );
+            for share in &fields[3..5] {
+                let share: f64 = share.parse().unwrap();
+                assert!((0.0..=1.0).contains(&share), "{line}");
+            }
+        }
+        std::fs::remove_dir_all(dir).unwrap();
+        std::fs::remove_file(path).unwrap();
+    }
+
     /// Discarding the trace of an already finished run removes its file and says why it is refused (cargo-mutants:
     /// `discard` → `Ok(())` survived); a configuration without an output-space penalty has nothing to trace.
     #[test]

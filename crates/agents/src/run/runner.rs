@@ -652,7 +652,7 @@ impl Runner {
             // What a kill inside nn's atomic write leaves: a partial temporary file beside the intact old checkpoint.
             if let Ok(bytes) = encode_state(&state) {
                 let partial = self.out_dir.join(".checkpoint.bin.tmp.fault");
-                let _ = std::fs::write(partial, &bytes[..bytes.len() / 2]);
+                let _ = std::fs::write(partial, crate::fault::torn(&bytes));
             }
         }
         crate::fault::reached(crate::fault::Point::Checkpoint);

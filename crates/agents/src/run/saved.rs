@@ -206,3 +206,54 @@ impl SavedPolicy {
         )
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::{PolicySource, SavedPolicy};
+    use crate::config::Algo;
+    use crate::run::{default_env, resolve_config, scratch, train};
+    use runs::{EvalResult, files};
+
+    /// A run's final policy plays its evaluation episodes again, return for return, from the run folder's checkpoint
+    /// and from the policy file written from it; the file read back gives the same bytes again (cargo-mutants:
+    /// `file_bytes` → `Ok(vec![0])` survived, since no `agents` test read a written policy file).
+    #[test]
+    fn the_policy_file_plays_the_runs_evaluation_episodes() {
+        let sets: Vec<(String, String)> = [("run.budget", "4"), ("eval.episodes", "2")]
+            .iter()
+            .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
+            .collect();
+        let config = resolve_config("paper", "pendulum", Algo::PPO_CLIP, 3, None, &sets).unwrap();
+        let (run_dir, record_dir) = (scratch("saved-run"), scratch("saved-record"));
+        train(&config, &run_dir, |_| {}).unwrap();
+        let eval: EvalResult =
+            serde_json::from_str(&std::fs::read_to_string(run_dir.join(files::EVAL)).unwrap())
+                .unwrap();
+        assert_eq!(eval.returns.len(), 2);
+
+        let returns_of = |saved: &SavedPolicy| {
+            let mut env = default_env(saved.config()).unwrap();
+            let result = saved
+                .play(&mut *env, 2, eval.deterministic, 3, |_, _| {})
+                .unwrap();
+            result.returns
+        };
+        let from_checkpoint = SavedPolicy::open(&run_dir).unwrap();
+        assert!(matches!(
+            from_checkpoint.source(),
+            PolicySource::Checkpoint(_)
+        ));
+        assert_eq!(returns_of(&from_checkpoint), eval.returns);
+
+        std::fs::create_dir_all(&record_dir).unwrap();
+        from_checkpoint
+            .write_file(&record_dir.join(files::POLICY))
+            .unwrap();
+        let from_file = SavedPolicy::open(&record_dir).unwrap();
+        assert!(matches!(from_file.source(), PolicySource::PolicyFile(_)));
+        assert_eq!(returns_of(&from_file), eval.returns);
+        assert!(from_file.file_bytes().unwrap() == from_checkpoint.file_bytes().unwrap());
+        std::fs::remove_dir_all(run_dir).unwrap();
+        std::fs::remove_dir_all(record_dir).unwrap();
+    }
+}

@@ -250,7 +250,7 @@ impl EventLog {
         let bytes = EventWriter::encode(&self.series.event(point));
         if crate::fault::is_next(crate::fault::Point::Event) {
             // What a kill inside the write leaves: part of the record.
-            self.writer.write_bytes(&bytes[..bytes.len() / 2])?;
+            self.writer.write_bytes(crate::fault::torn(&bytes))?;
         }
         crate::fault::reached(crate::fault::Point::Event);
         self.writer.write_bytes(&bytes)?;

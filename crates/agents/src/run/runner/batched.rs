@@ -393,6 +393,10 @@ mod tests {
     fn checkpoint_without_times(dir: &Path) -> Vec<u8> {
         let mut state = load_state(&dir.join(files::CHECKPOINT)).unwrap();
         assert!(state.pool_envs.as_ref().is_some_and(|e| e.len() == 4));
+        assert!(
+            encode_state(&state).unwrap() == read(&dir.join(files::CHECKPOINT)),
+            "encode_state gives the bytes save_state wrote (a pool)"
+        );
         state.wall_time_s = 0.0;
         state.cpu_time_s = None;
         encode_state(&state).unwrap()
