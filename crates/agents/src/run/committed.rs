@@ -299,9 +299,20 @@ mod tests {
             against.differing
         );
 
-        // A grid whose results root is the tree compares nothing.
-        let grid = compare(&tree(), &tree(), &[(run, trained(config))], None);
+        // A grid whose results root is the tree compares nothing, and neither does one whose run has not finished
+        // (here: has no folder at all; cargo-mutants: comparing it, `||` → `&&`, survived).
+        let expected = [(run, trained(config))];
+        let grid = compare(&tree(), &tree(), &expected, None);
         assert_eq!((grid.compared, grid.without_record), (0, 0));
         assert_eq!(grid.tree, tree().display().to_string());
+        let empty = crate::run::scratch("committed-unfinished");
+        let unfinished = compare(&empty, &tree(), &expected, None);
+        assert_eq!(
+            (unfinished.compared, unfinished.without_record),
+            (0, 0),
+            "{:?}",
+            unfinished.differing
+        );
+        assert!(unfinished.differing.is_empty());
     }
 }

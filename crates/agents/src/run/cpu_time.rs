@@ -57,8 +57,14 @@ mod tests {
 
     #[test]
     fn a_busy_thread_accumulates_cpu_time() {
-        let Some(before) = thread_cpu_seconds() else {
-            return; // not Linux: unknown, which the caller records as such
+        let before = thread_cpu_seconds();
+        // Where the kernel gives the counter, the time is known (cargo-mutants: `thread_cpu_seconds` → `None`
+        // survived the early return); elsewhere it is unknown, which the caller records as such.
+        if std::fs::read_to_string("/proc/thread-self/schedstat").is_ok() {
+            assert!(before.is_some(), "/proc/thread-self/schedstat is readable");
+        }
+        let Some(before) = before else {
+            return;
         };
         let mut x = 0u64;
         for i in 0..20_000_000u64 {

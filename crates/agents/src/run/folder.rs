@@ -200,8 +200,16 @@ mod tests {
         let config = resolve_config("paper", "pendulum", Algo::PPO_CLIP, 0, None, &sets).unwrap();
 
         let straight = scratch("folder-straight");
+        let clock = std::time::Instant::now();
         let summary = train(&config, &straight, |_| {}).unwrap();
+        let elapsed = clock.elapsed().as_secs_f64();
         let (cpu, wall) = (summary.info.cpu_time_s, summary.info.wall_time_s.unwrap());
+        // The run's wall time is measured inside the call (cargo-mutants: a constant 1 s survived; this run takes
+        // about 0.1 s).
+        assert!(
+            wall > 0.0 && wall <= elapsed,
+            "wall {wall} s, call {elapsed} s"
+        );
         if super::super::thread_cpu_seconds().is_some() {
             let cpu = cpu.expect("CPU time recorded where the platform gives it");
             assert!(

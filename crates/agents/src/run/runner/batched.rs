@@ -463,6 +463,14 @@ mod tests {
                     mean.abs() < 0.25 && (0.8..1.2).contains(&sd),
                     "mean {mean}, sd {sd}"
                 );
+                // Every env finished one 200-step episode. A Pendulum reward is −(θ² + 0.1·θ̇² + 0.001·u²) with
+                // |θ| ≤ π, |θ̇| ≤ 8 and |u| ≤ 2, so in [−16.2736, 0]: a return lies in [−3254.7, 0].
+                let episodes = runs::read_episodes(&one.join(files::EPISODES)).unwrap();
+                assert_eq!(episodes.len(), 4);
+                for e in &episodes {
+                    assert_eq!(e.length, 200);
+                    assert!((-3254.7..0.0).contains(&e.ret), "{e:?}");
+                }
             }
             let config_text = String::from_utf8(read(&one.join(files::CONFIG))).unwrap();
             assert!(config_text.contains("num_envs = 4"), "{config_text}");
