@@ -320,3 +320,15 @@ fn the_switch_turns_event_files_off_and_is_no_part_of_the_identity() {
         std::fs::remove_dir_all(dir).unwrap();
     }
 }
+
+/// A folder that does not exist holds no event files (a run about to start); a path that is not a folder is an error
+/// naming it (cargo-mutants: treating the missing folder as an error survived).
+#[test]
+fn a_missing_folder_holds_no_event_files() {
+    let missing = tmp("missing");
+    assert_eq!(event_files(&missing).unwrap(), Vec::<PathBuf>::new());
+    std::fs::write(&missing, b"not a folder").unwrap();
+    let e = event_files(&missing).unwrap_err();
+    assert!(e.to_string().contains(&*missing.to_string_lossy()), "{e}");
+    std::fs::remove_file(missing).unwrap();
+}

@@ -471,6 +471,11 @@ mod tests {
                     assert_eq!(e.length, 200);
                     assert!((-3254.7..0.0).contains(&e.ret), "{e:?}");
                 }
+                // The observation statistics count every step's observation and every episode's first: 1280 steps,
+                // 4 first resets and 4 at step 200, on the initial count of 10⁻⁴ (summed in f64: 10⁻⁹ is loose).
+                let state = load_state(&one.join(files::CHECKPOINT)).unwrap();
+                let count = state.obs_norm.stats().count();
+                assert!((count - (1e-4 + 1288.0)).abs() < 1e-9, "count {count}");
             }
             let config_text = String::from_utf8(read(&one.join(files::CONFIG))).unwrap();
             assert!(config_text.contains("num_envs = 4"), "{config_text}");
