@@ -245,10 +245,13 @@ mod tests {
         ));
         assert_eq!(returns_of(&from_checkpoint), eval.returns);
 
+        // A folder with a policy file and a config.toml but no checkpoint plays from the policy file (cargo-mutants:
+        // reading the checkpoint when either file is there, `&&` → `||`, survived).
         std::fs::create_dir_all(&record_dir).unwrap();
         from_checkpoint
             .write_file(&record_dir.join(files::POLICY))
             .unwrap();
+        std::fs::copy(run_dir.join(files::CONFIG), record_dir.join(files::CONFIG)).unwrap();
         let from_file = SavedPolicy::open(&record_dir).unwrap();
         assert!(matches!(from_file.source(), PolicySource::PolicyFile(_)));
         assert_eq!(returns_of(&from_file), eval.returns);

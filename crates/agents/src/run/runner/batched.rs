@@ -357,7 +357,7 @@ mod tests {
     use std::path::Path;
 
     use crate::config::{Algo, Config};
-    use crate::run::folder::{encode_state, load_state};
+    use crate::run::folder::{encode_state, load_state, save_state};
     use crate::run::{files, resolve_config, scratch, train_with_threads};
 
     /// `modern` on `task` with 4 envs, 64 steps per env per update (batches of 256), 5 updates, a checkpoint every 2.
@@ -517,6 +517,20 @@ mod tests {
                 envs.iter().any(|e| e.episode.len > 0),
                 "{task}: mid-episode"
             );
+            // A checkpoint that holds another number of envs' progress than the run has is refused naming both
+            // (cargo-mutants: restoring it anyway, the guard → true, survived); the intact one then resumes.
+            let path = resumed.join(files::CHECKPOINT);
+            let intact = read(&path);
+            let mut short = load_state(&path).unwrap();
+            short.pool_envs.as_mut().unwrap().pop();
+            save_state(&path, &short).unwrap();
+            let e = train_with_threads(&config, &resumed, 2, |_| {}).unwrap_err();
+            assert!(
+                e.to_string()
+                    .contains("it holds 3 environments' progress, the run has 4"),
+                "{e}"
+            );
+            std::fs::write(&path, intact).unwrap();
             let again = train_with_threads(&config, &resumed, 2, |_| {}).unwrap();
             assert!(again.resumed);
             assert_same_files(&straight, &resumed, task);
