@@ -254,6 +254,8 @@ mod tests {
         std::fs::copy(run_dir.join(files::CONFIG), record_dir.join(files::CONFIG)).unwrap();
         let from_file = SavedPolicy::open(&record_dir).unwrap();
         assert!(matches!(from_file.source(), PolicySource::PolicyFile(_)));
+        let file = record_dir.join(files::POLICY);
+        assert_eq!(from_file.source().to_string(), file.display().to_string());
         assert_eq!(returns_of(&from_file), eval.returns);
         assert!(from_file.file_bytes().unwrap() == from_checkpoint.file_bytes().unwrap());
         std::fs::remove_dir_all(run_dir).unwrap();

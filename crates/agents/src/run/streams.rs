@@ -23,3 +23,18 @@ fn splitmix64(mut x: u64) -> u64 {
 pub fn stream_seed(seed: u64, stream: u64) -> u64 {
     splitmix64(seed ^ splitmix64(stream.wrapping_mul(0xD1B5_4A32_D192_ED03)))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::splitmix64;
+
+    /// The first three outputs of Vigna's reference SplitMix64 (splitmix64.c) seeded with 0: the generator adds the
+    /// increment 0x9E3779B97F4A7C15 before mixing, so output k is `splitmix64(k · increment)`. Exact.
+    #[test]
+    fn splitmix64_gives_the_reference_outputs() {
+        const INCREMENT: u64 = 0x9E37_79B9_7F4A_7C15;
+        assert_eq!(splitmix64(0), 0xE220_A839_7B1D_CDAF);
+        assert_eq!(splitmix64(INCREMENT), 0x6E78_9E6A_A1B9_65F4);
+        assert_eq!(splitmix64(INCREMENT.wrapping_mul(2)), 0x06C4_5D18_8009_454F);
+    }
+}
