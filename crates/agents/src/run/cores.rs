@@ -172,6 +172,11 @@ mod tests {
         let exact = Layout::choose(Some(4), 2, 2, cores).unwrap();
         assert_eq!((exact.jobs, exact.threads), (4, 2));
         assert!(exact.notes.is_empty(), "{exact:?}");
+        // Threads equal to the envs and to the cores are kept without a note (cargo-mutants: `used > cores` →
+        // `>=` noted "--threads 8 lowered to 8").
+        let whole = Layout::choose(None, 8, 8, cores).unwrap();
+        assert_eq!((whole.jobs, whole.threads), (1, 8));
+        assert!(whole.notes.is_empty(), "{whole:?}");
     }
 
     /// The count is Slurm's allocation where `SLURM_CPUS_PER_TASK` is a positive integer, else the machine's, and

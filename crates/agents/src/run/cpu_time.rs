@@ -55,6 +55,34 @@ mod tests {
         assert_eq!(parse_schedstat("x 1 2"), None);
     }
 
+    fn busy(iterations: u64) {
+        let mut x = 0u64;
+        for i in 0..iterations {
+            x = x.wrapping_mul(6364136223846793005).wrapping_add(i);
+        }
+        std::hint::black_box(x);
+    }
+
+    /// A stopwatch started after some work reads only the CPU time since its start: positive, and at most the
+    /// thread's time between a reading before the start and one after (cargo-mutants: adding the start reading
+    /// instead of subtracting it survived).
+    #[test]
+    fn the_stopwatch_reads_the_time_since_its_start() {
+        busy(5_000_000);
+        let before = thread_cpu_seconds();
+        let clock = ThreadCpuClock::start();
+        busy(5_000_000);
+        let (Some(elapsed), Some(after), Some(before)) =
+            (clock.elapsed_s(), thread_cpu_seconds(), before)
+        else {
+            return; // the platform does not say
+        };
+        assert!(
+            elapsed > 0.0 && elapsed <= after - before,
+            "{elapsed} s of {before} → {after} s"
+        );
+    }
+
     #[test]
     fn a_busy_thread_accumulates_cpu_time() {
         let before = thread_cpu_seconds();

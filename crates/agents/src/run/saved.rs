@@ -257,6 +257,16 @@ mod tests {
         let file = record_dir.join(files::POLICY);
         assert_eq!(from_file.source().to_string(), file.display().to_string());
         assert_eq!(returns_of(&from_file), eval.returns);
+        // Sampled actions reach the bounds at times: their saturated share is a share of the 2 × 120 components
+        // (measured 0.079, 19 of them; cargo-mutants: the count itself, `/` → `%`, survived).
+        let mut env = default_env(from_file.config()).unwrap();
+        let sampled = from_file.play(&mut *env, 2, false, 3, |_, _| {}).unwrap();
+        let share = sampled.saturated.unwrap();
+        assert!(share > 0.0 && share < 1.0, "{share}");
+        assert!(
+            (share * 240.0 - (share * 240.0).round()).abs() < 1e-9,
+            "{share}"
+        );
         assert!(from_file.file_bytes().unwrap() == from_checkpoint.file_bytes().unwrap());
         std::fs::remove_dir_all(run_dir).unwrap();
         std::fs::remove_dir_all(record_dir).unwrap();

@@ -26,7 +26,18 @@ pub fn stream_seed(seed: u64, stream: u64) -> u64 {
 
 #[cfg(test)]
 mod tests {
-    use super::splitmix64;
+    use super::{EVAL_ACTIONS, INIT, splitmix64, stream_seed};
+
+    /// Every stream of a seed, and every seed of a stream, gets its own seed.
+    #[test]
+    fn streams_and_seeds_get_seeds_of_their_own() {
+        let mut seeds: Vec<u64> = (0..3)
+            .flat_map(|seed| (INIT..=EVAL_ACTIONS).map(move |s| stream_seed(seed, s)))
+            .collect();
+        seeds.sort_unstable();
+        seeds.dedup();
+        assert_eq!(seeds.len(), 15);
+    }
 
     /// The first three outputs of Vigna's reference SplitMix64 (splitmix64.c) seeded with 0: the generator adds the
     /// increment 0x9E3779B97F4A7C15 before mixing, so output k is `splitmix64(k · increment)`. Exact.

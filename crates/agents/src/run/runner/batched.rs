@@ -467,7 +467,11 @@ mod tests {
                 // |θ| ≤ π, |θ̇| ≤ 8 and |u| ≤ 2, so in [−16.2736, 0]: a return lies in [−3254.7, 0].
                 let episodes = runs::read_episodes(&one.join(files::EPISODES)).unwrap();
                 assert_eq!(episodes.len(), 4);
-                for e in &episodes {
+                for (k, e) in episodes.iter().enumerate() {
+                    // Numbered in the order they ended: env order within the pool's 200th step, whose env k is the
+                    // run's env step 199 × 4 + k + 1.
+                    let k = k as u64;
+                    assert_eq!((e.episode, e.env_steps), (k, 797 + k), "{e:?}");
                     assert_eq!(e.length, 200);
                     assert!((-3254.7..0.0).contains(&e.ret), "{e:?}");
                 }
