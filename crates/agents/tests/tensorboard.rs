@@ -239,6 +239,15 @@ fn a_resumed_run_holds_every_update_once() {
     assert_eq!(events(&resumed).len(), 3);
     run::train(&cfg, &resumed, |_| {}).unwrap();
     assert_events_match_logs(&resumed, &cfg, 1);
+    // The rewritten events keep the clock: each at the run's start plus its row's wall time, so rising and none
+    // after now (cargo-mutants: dating the start after the resume, `now + offset`, survived).
+    let now = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_secs_f64();
+    let times: Vec<f64> = events(&resumed).iter().map(|e| e.1).collect();
+    assert!(times.windows(2).all(|w| w[0] <= w[1]), "{times:?}");
+    assert!(times.iter().all(|&t| t <= now), "{times:?} after {now}");
     let (a, b) = (
         events_without_wall_time(&straight),
         events_without_wall_time(&resumed),
