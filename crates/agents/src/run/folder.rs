@@ -92,6 +92,7 @@ pub(super) fn load_state(path: &Path) -> Result<RunState> {
     state_of(
         nn::checkpoint::load::<(RunState, Option<f64>)>(path, CHECKPOINT_KIND),
         || nn::checkpoint::load::<RunState>(path, CHECKPOINT_KIND_V1),
+        || nn::checkpoint::load::<PoolPayload>(path, CHECKPOINT_KIND_POOL),
         path,
     )
 }
@@ -101,14 +102,20 @@ fn state_from_slice(bytes: &[u8]) -> Result<RunState> {
     state_of(
         nn::checkpoint::decode_from_slice::<(RunState, Option<f64>)>(bytes, CHECKPOINT_KIND),
         || nn::checkpoint::decode_from_slice::<RunState>(bytes, CHECKPOINT_KIND_V1),
+        || nn::checkpoint::decode_from_slice::<PoolPayload>(bytes, CHECKPOINT_KIND_POOL),
         Path::new("<memory>"),
     )
 }
 
-/// The state from the current version's decoding, or from `v1`'s when the file is tagged version 1.
+/// What [`CHECKPOINT_KIND_POOL`] holds: the state, its CPU time and every env's progress.
+type PoolPayload = (RunState, Option<f64>, Vec<EnvProgress>);
+
+/// The state from the current version's decoding, or from `v1`'s or `pool`'s when the bytes are tagged with their
+/// kind.
 fn state_of(
     current: std::result::Result<(RunState, Option<f64>), nn::checkpoint::CheckpointError>,
     v1: impl FnOnce() -> std::result::Result<RunState, nn::checkpoint::CheckpointError>,
+    pool: impl FnOnce() -> std::result::Result<PoolPayload, nn::checkpoint::CheckpointError>,
     path: &Path,
 ) -> Result<RunState> {
     let failed = checkpoint_error(path);
@@ -125,12 +132,7 @@ fn state_of(
         Err(nn::checkpoint::CheckpointError::WrongKind { found, .. })
             if found == CHECKPOINT_KIND_POOL =>
         {
-            let (mut state, cpu_time_s, envs) = nn::checkpoint::load::<(
-                RunState,
-                Option<f64>,
-                Vec<EnvProgress>,
-            )>(path, CHECKPOINT_KIND_POOL)
-            .map_err(failed)?;
+            let (mut state, cpu_time_s, envs) = pool().map_err(failed)?;
             state.cpu_time_s = cpu_time_s;
             state.pool_envs = Some(envs);
             Ok(state)
@@ -254,6 +256,11 @@ mod tests {
         let err = load_state(&path).unwrap_err().to_string();
         assert!(
             err.contains("something-else") && err.contains("checkpoint.bin"),
+            "{err}"
+        );
+        // It is read as the current kind (cargo-mutants: reading any other kind as a pool's survived).
+        assert!(
+            err.contains(&format!("expected {CHECKPOINT_KIND:?}")),
             "{err}"
         );
         std::fs::remove_dir_all(straight).unwrap();

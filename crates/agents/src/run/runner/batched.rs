@@ -452,6 +452,11 @@ mod tests {
             assert_eq!(summary.info.updates, Some(5), "{task}");
             assert_eq!(summary.info.env_steps, Some(1280), "{task}");
             assert_same_files(&one, &two, task);
+            // A pool checkpoint's bytes in memory read as its file does: finished (before, they were read from a
+            // file named "<memory>").
+            assert!(
+                crate::run::checkpoint_bytes_finished(&read(&one.join(files::CHECKPOINT))).unwrap()
+            );
             if task == "pendulum" {
                 // The actions are the policy's draws: N(μ ≈ 0, σ ≈ 1) clipped to Pendulum's [-2, 2]. σ starts at 1
                 // (log σ = 0) and 200 Adam steps of 3e-4 move log σ by at most 0.06; clipping at 2σ lowers the sd by
