@@ -685,6 +685,45 @@ fn nan_reward_or_observation_is_an_error_naming_the_step() {
     std::fs::remove_dir_all(dir2).unwrap();
 }
 
+/// A progress callback that breaks stops the run after that update with [`AgentError::Interrupted`], its checkpoint
+/// written first (unfinished); a break at the last update finishes the run instead (cargo-mutants: interrupting
+/// only a finished run, a deleted `!`, survived `agents`' tests).
+#[test]
+fn a_break_interrupts_after_a_checkpoint_and_a_break_at_the_end_finishes() {
+    let cfg = config(
+        "paper",
+        Algo::PPO_CLIP,
+        &[("run.budget", "4"), ("eval.episodes", "1")],
+    );
+    let dir = tmp("break");
+    let e = run::train_interruptible(&cfg, &dir, 1, |p| {
+        if p.updates == 2 {
+            std::ops::ControlFlow::Break(())
+        } else {
+            std::ops::ControlFlow::Continue(())
+        }
+    })
+    .unwrap_err();
+    assert!(
+        matches!(&e, AgentError::Interrupted { updates: 2, dir: d } if *d == dir),
+        "{e}"
+    );
+    assert!(!run::checkpoint_finished(&dir).unwrap());
+    assert_eq!(read(&dir.join(files::METRICS)).lines().count(), 1 + 2);
+    let finished = run::train_interruptible(&cfg, &dir, 1, |p| {
+        if p.updates == 4 {
+            std::ops::ControlFlow::Break(())
+        } else {
+            std::ops::ControlFlow::Continue(())
+        }
+    })
+    .unwrap();
+    assert!(finished.resumed);
+    assert_eq!(finished.info.updates, Some(4));
+    assert!(run::checkpoint_finished(&dir).unwrap());
+    std::fs::remove_dir_all(dir).unwrap();
+}
+
 /// A resume replays the checkpointed episode's actions; an env that ends the episode during the replay is not the
 /// one that was checkpointed (here a time limit of 100 steps where the run had 200), and the resume is refused
 /// naming the step, instead of training on from a state the run never reached.
