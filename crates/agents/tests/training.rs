@@ -696,28 +696,24 @@ fn a_break_interrupts_after_a_checkpoint_and_a_break_at_the_end_finishes() {
         &[("run.budget", "4"), ("eval.episodes", "1")],
     );
     let dir = tmp("break");
-    let e = run::train_interruptible(&cfg, &dir, 1, |p| {
-        if p.updates == 2 {
-            std::ops::ControlFlow::Break(())
-        } else {
-            std::ops::ControlFlow::Continue(())
+    // Stops the run when the update count reaches `n`.
+    let break_at = |n: u64| {
+        move |p: &run::Progress| {
+            if p.updates == n {
+                std::ops::ControlFlow::Break(())
+            } else {
+                std::ops::ControlFlow::Continue(())
+            }
         }
-    })
-    .unwrap_err();
+    };
+    let e = run::train_interruptible(&cfg, &dir, 1, break_at(2)).unwrap_err();
     assert!(
         matches!(&e, AgentError::Interrupted { updates: 2, dir: d } if *d == dir),
         "{e}"
     );
     assert!(!run::checkpoint_finished(&dir).unwrap());
     assert_eq!(read(&dir.join(files::METRICS)).lines().count(), 1 + 2);
-    let finished = run::train_interruptible(&cfg, &dir, 1, |p| {
-        if p.updates == 4 {
-            std::ops::ControlFlow::Break(())
-        } else {
-            std::ops::ControlFlow::Continue(())
-        }
-    })
-    .unwrap();
+    let finished = run::train_interruptible(&cfg, &dir, 1, break_at(4)).unwrap();
     assert!(finished.resumed);
     assert_eq!(finished.info.updates, Some(4));
     assert!(run::checkpoint_finished(&dir).unwrap());
