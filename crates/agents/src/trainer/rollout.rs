@@ -117,6 +117,19 @@ impl Rollout {
     /// truncated row and the segment's last row, unless the episode terminated there. A missing bootstrap would
     /// silently count as V = 0, the value of a termination; an extra one is a row the advantage never reads.
     pub fn check_bootstraps(&self) -> Result<()> {
+        // The flags are public fields: a hand-built rollout may hold fewer than its rows.
+        for (what, got) in [
+            ("rollout terminated flags", self.terminated.len()),
+            ("rollout truncated flags", self.truncated.len()),
+        ] {
+            if got != self.len() {
+                return Err(AgentError::Shape {
+                    what: what.into(),
+                    expected: self.len(),
+                    got,
+                });
+            }
+        }
         if let Some(pair) = self.bootstrap_rows.windows(2).find(|p| p[1] <= p[0]) {
             return Err(AgentError::RolloutBootstrap {
                 row: pair[1],
@@ -225,6 +238,27 @@ mod tests {
         ended.append_segment(&rollout(&[GO, TERM], &[1]));
         ended.append_segment(&rollout(&[GO, GO], &[]));
         assert_eq!(refused_row(&ended), 1);
+    }
+
+    #[test]
+    fn flags_of_another_length_than_the_rows_are_a_shape_error() {
+        let mut r = rollout(&[GO, TRUNC, GO], &[1, 2]);
+        r.truncated.pop();
+        assert!(matches!(
+            r.check_bootstraps(),
+            Err(AgentError::Shape {
+                expected: 3,
+                got: 2,
+                ..
+            })
+        ));
+        let mut r = rollout(&[GO, TRUNC, GO], &[1, 2]);
+        r.terminated.push(false);
+        let e = r.check_bootstraps().unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "shape mismatch in rollout terminated flags: expected 3, got 4"
+        );
     }
 
     #[test]
