@@ -197,11 +197,7 @@ mod tests {
 
     /// `paper` on Hopper with PPO-Clip, the settings its committed seeds 0–3 were trained with, and `--set` pairs.
     fn paper_clip(seed: u64, sets: &[(&str, &str)]) -> Config {
-        let sets: Vec<(String, String)> = sets
-            .iter()
-            .map(|&(k, v)| (k.to_owned(), v.to_owned()))
-            .collect();
-        crate::run::resolve_config("paper", "hopper", Algo::PPO_CLIP, seed, None, &sets).unwrap()
+        crate::run::test_config("paper", "hopper", Algo::PPO_CLIP, seed, sets)
     }
 
     fn trained(config: Config) -> Expected {

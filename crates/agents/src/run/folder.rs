@@ -182,7 +182,7 @@ mod tests {
 
     use super::*;
     use crate::config::Algo;
-    use crate::run::{resolve_config, scratch, train};
+    use crate::run::{scratch, test_config, train};
 
     /// A fresh run records its training CPU time (positive, and at most its wall time: one thread cannot run longer
     /// than the clock, 10 ms allowed for the two clocks' granularity). A run interrupted and resumed from a
@@ -191,15 +191,17 @@ mod tests {
     /// keeps the grids under way resumable.
     #[test]
     fn cpu_time_is_recorded_and_version_1_checkpoints_still_resume() {
-        let sets: Vec<(String, String)> = [
-            ("run.budget", "6"),
-            ("run.checkpoint_every", "2"),
-            ("eval.episodes", "2"),
-        ]
-        .iter()
-        .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
-        .collect();
-        let config = resolve_config("paper", "pendulum", Algo::PPO_CLIP, 0, None, &sets).unwrap();
+        let config = test_config(
+            "paper",
+            "pendulum",
+            Algo::PPO_CLIP,
+            0,
+            &[
+                ("run.budget", "6"),
+                ("run.checkpoint_every", "2"),
+                ("eval.episodes", "2"),
+            ],
+        );
 
         let straight = scratch("folder-straight");
         let clock = std::time::Instant::now();

@@ -321,6 +321,23 @@ pub(crate) fn scratch(name: &str) -> PathBuf {
     path
 }
 
+/// The configuration of `profile` for `task`, `algo` and `seed` with `--set` pairs, for one unit test under `run`
+/// (unwrapped: a test's configuration is valid).
+#[cfg(test)]
+pub(crate) fn test_config(
+    profile: &str,
+    task: &str,
+    algo: crate::config::Algo,
+    seed: u64,
+    sets: &[(&str, &str)],
+) -> Config {
+    let sets: Vec<(String, String)> = sets
+        .iter()
+        .map(|&(k, v)| (k.to_owned(), v.to_owned()))
+        .collect();
+    resolve_config(profile, task, algo, seed, None, &sets).unwrap()
+}
+
 #[cfg(test)]
 mod tests {
     use crate::config::Algo;
@@ -329,7 +346,7 @@ mod tests {
     /// an empty path survived).
     #[test]
     fn the_default_run_folder_is_under_results() {
-        let config = super::resolve_config("quick", "hopper", Algo::PPO_KL, 3, None, &[]).unwrap();
+        let config = super::test_config("quick", "hopper", Algo::PPO_KL, 3, &[]);
         assert_eq!(
             super::default_out_dir(&config),
             std::path::Path::new("results/quick/hopper/ppo-kl/seed-3")

@@ -96,19 +96,19 @@ mod tests {
     /// shares in [0, 1] (cargo-mutants: `write` → `Ok(())` survived).
     #[test]
     fn a_traced_run_writes_one_row_per_update() {
-        let sets: Vec<(String, String)> = [
-            ("cim.space", "outputs"),
-            ("run.budget", "128"),
-            ("update.batch_size", "64"),
-            ("update.minibatch_size", "64"),
-            ("eval.episodes", "1"),
-        ]
-        .iter()
-        .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
-        .collect();
-        let config =
-            crate::run::resolve_config("modern", "pendulum", Algo::PPO_CIM, 0, None, &sets)
-                .unwrap();
+        let config = crate::run::test_config(
+            "modern",
+            "pendulum",
+            Algo::PPO_CIM,
+            0,
+            &[
+                ("cim.space", "outputs"),
+                ("run.budget", "128"),
+                ("update.batch_size", "64"),
+                ("update.minibatch_size", "64"),
+                ("eval.episodes", "1"),
+            ],
+        );
         let (dir, path) = (
             crate::run::scratch("reach-trace-run"),
             crate::run::scratch("reach-trace-rows.csv"),
@@ -141,9 +141,13 @@ mod tests {
     /// `discard` → `Ok(())` survived); a configuration without an output-space penalty has nothing to trace.
     #[test]
     fn a_discarded_trace_is_removed_and_refused() {
-        let sets = [("cim.space".to_owned(), "outputs".to_owned())];
-        let config =
-            crate::run::resolve_config("modern", "hopper", Algo::PPO_CIM, 0, None, &sets).unwrap();
+        let config = crate::run::test_config(
+            "modern",
+            "hopper",
+            Algo::PPO_CIM,
+            0,
+            &[("cim.space", "outputs")],
+        );
         let path = crate::run::scratch("reach-trace.csv");
         let trace = ReachTrace::create(&path, &config).unwrap();
         assert!(path.is_file());
@@ -156,8 +160,7 @@ mod tests {
         }
         assert!(!path.exists(), "the discarded trace is removed");
 
-        let clip =
-            crate::run::resolve_config("modern", "hopper", Algo::PPO_CLIP, 0, None, &[]).unwrap();
+        let clip = crate::run::test_config("modern", "hopper", Algo::PPO_CLIP, 0, &[]);
         let err = ReachTrace::create(&path, &clip).unwrap_err();
         assert!(
             matches!(err, AgentError::BadValue { ref key, .. } if key == "cim.space"),

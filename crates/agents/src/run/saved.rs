@@ -211,7 +211,7 @@ impl SavedPolicy {
 mod tests {
     use super::{PolicySource, SavedPolicy};
     use crate::config::Algo;
-    use crate::run::{default_env, resolve_config, scratch, train};
+    use crate::run::{default_env, scratch, test_config, train};
     use runs::{EvalResult, files};
 
     /// A run's final policy plays its evaluation episodes again, return for return, from the run folder's checkpoint
@@ -219,11 +219,8 @@ mod tests {
     /// `file_bytes` → `Ok(vec![0])` survived, since no `agents` test read a written policy file).
     #[test]
     fn the_policy_file_plays_the_runs_evaluation_episodes() {
-        let sets: Vec<(String, String)> = [("run.budget", "4"), ("eval.episodes", "2")]
-            .iter()
-            .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
-            .collect();
-        let config = resolve_config("paper", "pendulum", Algo::PPO_CLIP, 3, None, &sets).unwrap();
+        let sets = [("run.budget", "4"), ("eval.episodes", "2")];
+        let config = test_config("paper", "pendulum", Algo::PPO_CLIP, 3, &sets);
         let (run_dir, record_dir) = (scratch("saved-run"), scratch("saved-record"));
         train(&config, &run_dir, |_| {}).unwrap();
         let eval: EvalResult =

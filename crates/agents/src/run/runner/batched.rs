@@ -358,22 +358,24 @@ mod tests {
 
     use crate::config::{Algo, Config};
     use crate::run::folder::{encode_state, load_state, save_state};
-    use crate::run::{files, resolve_config, scratch, train_with_threads};
+    use crate::run::{files, scratch, test_config, train_with_threads};
 
     /// `modern` on `task` with 4 envs, 64 steps per env per update (batches of 256), 5 updates, a checkpoint every 2.
     fn four_envs(task: &str, algo: Algo) -> Config {
-        let sets: Vec<(String, String)> = [
-            ("run.num_envs", "4"),
-            ("run.budget", "1280"),
-            ("update.batch_size", "64"),
-            ("update.minibatch_size", "64"),
-            ("run.checkpoint_every", "2"),
-            ("eval.episodes", "2"),
-        ]
-        .iter()
-        .map(|(k, v)| ((*k).to_owned(), (*v).to_owned()))
-        .collect();
-        resolve_config("modern", task, algo, 0, None, &sets).unwrap()
+        test_config(
+            "modern",
+            task,
+            algo,
+            0,
+            &[
+                ("run.num_envs", "4"),
+                ("run.budget", "1280"),
+                ("update.batch_size", "64"),
+                ("update.minibatch_size", "64"),
+                ("run.checkpoint_every", "2"),
+                ("eval.episodes", "2"),
+            ],
+        )
     }
 
     fn read(path: &Path) -> Vec<u8> {
