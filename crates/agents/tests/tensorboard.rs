@@ -28,6 +28,14 @@ fn config_on(task: &str, profile: &str, algo: Algo, sets: &[(&str, &str)]) -> Co
     run::resolve_config(profile, task, algo, 0, None, &sets).unwrap()
 }
 
+/// The clock as Unix seconds, as event wall times hold it.
+fn unix_now() -> f64 {
+    std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .unwrap()
+        .as_secs_f64()
+}
+
 /// A short `modern` run (six 256-step updates, a checkpoint every two) and a short `paper` one (six episodes).
 fn short(profile: &str) -> Vec<(&'static str, &'static str)> {
     let mut sets = vec![("run.checkpoint_every", "2"), ("eval.episodes", "1")];
@@ -187,10 +195,7 @@ fn the_event_series_equal_metrics_csv() {
 fn sigma_per_action_dimension_and_unix_wall_times_on_hopper() {
     let cfg = config_on("hopper", "paper", Algo::PPO_CLIP, &short("paper"));
     let dir = tmp("sigma-hopper");
-    let before = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap()
-        .as_secs_f64();
+    let before = unix_now();
     run::train(&cfg, &dir, |_| {}).unwrap();
     assert_events_match_logs(&dir, &cfg, 3);
     // An event's wall time is a Unix time: the run's start plus its own wall time (cargo-mutants: a clock of 0
@@ -241,10 +246,7 @@ fn a_resumed_run_holds_every_update_once() {
     assert_events_match_logs(&resumed, &cfg, 1);
     // The rewritten events keep the clock: each at the run's start plus its row's wall time, so rising and none
     // after now (cargo-mutants: dating the start after the resume, `now + offset`, survived).
-    let now = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .unwrap()
-        .as_secs_f64();
+    let now = unix_now();
     let times: Vec<f64> = events(&resumed).iter().map(|e| e.1).collect();
     assert!(times.windows(2).all(|w| w[0] <= w[1]), "{times:?}");
     assert!(times.iter().all(|&t| t <= now), "{times:?} after {now}");

@@ -94,11 +94,7 @@ mod tests {
         let Some(before) = before else {
             return;
         };
-        let mut x = 0u64;
-        for i in 0..20_000_000u64 {
-            x = x.wrapping_mul(6364136223846793005).wrapping_add(i);
-        }
-        std::hint::black_box(x);
+        busy(20_000_000);
         let after = thread_cpu_seconds().expect("still readable");
         assert!(after > before, "{before} → {after}");
     }

@@ -357,7 +357,7 @@ mod tests {
     use std::path::Path;
 
     use crate::config::{Algo, Config};
-    use crate::run::folder::{encode_state, load_state, save_state};
+    use crate::run::folder::{RunState, encode_state, load_state, save_state};
     use crate::run::{files, scratch, test_config, train_with_threads};
 
     /// `modern` on `task` with 4 envs, 64 steps per env per update (batches of 256), 5 updates, a checkpoint every 2.
@@ -404,12 +404,12 @@ mod tests {
         encode_state(&state).unwrap()
     }
 
-    /// The mean, standard deviation and number of the env actions of the episodes in progress at the end of a run
-    /// (from its checkpoint), over every env and step.
-    fn in_progress_action_moments(dir: &Path) -> (f64, f64, usize) {
-        let state = load_state(&dir.join(files::CHECKPOINT)).unwrap();
+    /// The mean, standard deviation and number of the env actions of the episodes in progress in a pool run's
+    /// checkpointed state, over every env and step.
+    fn in_progress_action_moments(state: &RunState) -> (f64, f64, usize) {
         let actions: Vec<f64> = state
             .pool_envs
+            .as_ref()
             .unwrap()
             .iter()
             .flat_map(|e| e.episode.actions.iter().copied())
@@ -464,7 +464,8 @@ mod tests {
                 // (log σ = 0) and 200 Adam steps of 3e-4 move log σ by at most 0.06; clipping at 2σ lowers the sd by
                 // under 4 %; the sample sd of 480 draws has a standard error of 0.032 and its mean 0.046. Measured:
                 // mean 0.0086, sd 0.995. All-zero actions (the pool acting without the policy) fail it.
-                let (mean, sd, n) = in_progress_action_moments(&one);
+                let state = load_state(&one.join(files::CHECKPOINT)).unwrap();
+                let (mean, sd, n) = in_progress_action_moments(&state);
                 assert_eq!(n, 4 * 120, "each env 120 steps into its second episode");
                 assert!(
                     mean.abs() < 0.25 && (0.8..1.2).contains(&sd),
@@ -484,7 +485,6 @@ mod tests {
                 }
                 // The observation statistics count every step's observation and every episode's first: 1280 steps,
                 // 4 first resets and 4 at step 200, on the initial count of 10⁻⁴ (summed in f64: 10⁻⁹ is loose).
-                let state = load_state(&one.join(files::CHECKPOINT)).unwrap();
                 let count = state.obs_norm.stats().count();
                 assert!((count - (1e-4 + 1288.0)).abs() < 1e-9, "count {count}");
             }
