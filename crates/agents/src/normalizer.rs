@@ -236,6 +236,19 @@ mod tests {
         rms.var[0] = 0.0;
         rms.check(2).unwrap();
         assert!(rms.check(3).unwrap_err().contains("3 entries"));
+        // Either length alone is refused: a checkpoint whose means are right but whose variances are not.
+        let mut short_var = rms.clone();
+        short_var.var.pop();
+        assert_eq!(
+            short_var.check(2).unwrap_err(),
+            "2 means and 1 variances for 2 entries"
+        );
+        let mut short_mean = rms.clone();
+        short_mean.mean.pop();
+        assert_eq!(
+            short_mean.check(2).unwrap_err(),
+            "1 means and 2 variances for 2 entries"
+        );
         for (field, value) in [
             ("mean", f64::NAN),
             ("var", -1e-9),
@@ -262,6 +275,35 @@ mod tests {
         assert_eq!(
             e,
             "observation statistics: 3 means and 3 variances for 4 entries"
+        );
+    }
+
+    // A checkpoint's reward scaler is checked on restore: its one-entry statistics and its running return, which
+    // would otherwise carry a NaN into every scaled reward after the resume.
+    #[test]
+    fn reward_scaler_state_fails_the_restore_check_when_corrupt() {
+        let mut scaler = RewardScaler::new(true, 0.99, 10.0);
+        for r in [1.0, -0.5, 2.0] {
+            scaler.scale(r, false);
+        }
+        scaler.check().unwrap();
+        let mut bad_return = scaler.clone();
+        bad_return.discounted_return = f64::NAN;
+        assert_eq!(
+            bad_return.check().unwrap_err(),
+            "reward statistics: running return NaN is not finite"
+        );
+        let mut bad_stats = scaler.clone();
+        bad_stats.stats.count = 0.0;
+        assert_eq!(
+            bad_stats.check().unwrap_err(),
+            "reward statistics: count = 0 is not a finite value > 0"
+        );
+        let mut wide_stats = scaler;
+        wide_stats.stats = RunningMeanStd::new(2);
+        assert_eq!(
+            wide_stats.check().unwrap_err(),
+            "reward statistics: 2 means and 2 variances for 1 entries"
         );
     }
 
