@@ -592,9 +592,56 @@ fn an_update_counts_its_actor_steps_and_stops_counting_at_a_kl_early_stop() {
     assert_eq!(stopped, 3);
 }
 
+/// The early stop fires when KL(old‖new) exceeds the target, strictly (SB3 compares with `>` too). A
+/// one-epoch update measures the KL the stop reads after the first epoch: `kl_old_new` is computed by the same
+/// `mean_kl` on the same full-batch outputs, and the first epoch is the same in both updates. At a target equal to
+/// that KL the update goes on past the first epoch; one ulp below, it stops there (3 actor steps). cargo-mutants:
+/// `kl > target_kl` → `>=` survived.
+#[test]
+fn a_kl_early_stop_needs_the_kl_to_exceed_the_target() {
+    let first_epoch_kl = small_minibatch_update(&|c| c.update.actor_epochs = 1)
+        .batch
+        .kl_old_new;
+    assert!(first_epoch_kl > 0.0);
+    let steps_at = |target_kl: f64| {
+        small_minibatch_update(&|c| {
+            c.update.actor_epochs = 4;
+            c.optim.kl_early_stop = true;
+            c.optim.target_kl = target_kl;
+        })
+        .actor_steps
+    };
+    assert!(steps_at(first_epoch_kl) > 3);
+    assert_eq!(steps_at(first_epoch_kl.next_down()), 3);
+}
+
+/// The critic takes its own epochs: with 4 actor epochs and 2 critic epochs its parameters end exactly where 2 and 2
+/// leave them (`paper` clips no gradients, so nothing couples the two networks, and the first two epochs shuffle the
+/// minibatches alike), while a third critic epoch moves them. cargo-mutants: `epoch < critic_epochs` → `<=` survived.
+#[test]
+fn the_critic_takes_its_own_epochs_only() {
+    let critic_after = |actor_epochs: u32, critic_epochs: u32| {
+        let (agent, _) = small_minibatch_agent(&|c| {
+            c.update.actor_epochs = actor_epochs;
+            c.update.critic_epochs = critic_epochs;
+        });
+        agent.critic().net().params().to_vec()
+    };
+    let two_two = critic_after(2, 2);
+    let four_two = critic_after(4, 2);
+    assert_eq!(two_two.len(), four_two.len());
+    assert_eq!(two_two, four_two);
+    assert_ne!(critic_after(4, 3), two_two);
+}
+
 /// One update of a fresh PPO-KL agent (`paper`, hidden layers of 8) on `kl_agent`'s rollout of 24 transitions in
 /// minibatches of 10, after `configure`.
 fn small_minibatch_update(configure: &dyn Fn(&mut Config)) -> UpdateStats {
+    small_minibatch_agent(configure).1
+}
+
+/// [`small_minibatch_update`], with the agent after it.
+fn small_minibatch_agent(configure: &dyn Fn(&mut Config)) -> (Agent, UpdateStats) {
     let mut config = profile::paper(envs::Task::Pendulum, Algo::PPO_KL, 0);
     config.policy.hidden = vec![8];
     config.critic.hidden = vec![8];
@@ -602,7 +649,8 @@ fn small_minibatch_update(configure: &dyn Fn(&mut Config)) -> UpdateStats {
     configure(&mut config);
     let (_, rollout, mut rng) = kl_agent(0.1, BetaRule::Paper);
     let mut agent = Agent::new(&config, OBS, &[-2.0; ACTS], &[2.0; ACTS], &mut rng).unwrap();
-    agent.update(&rollout, &mut rng, 1.0, 0).unwrap()
+    let stats = agent.update(&rollout, &mut rng, 1.0, 0).unwrap();
+    (agent, stats)
 }
 
 /// An empty rollout is refused before anything is computed, by name (not by whichever buffer check first meets it).

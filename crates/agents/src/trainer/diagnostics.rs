@@ -168,3 +168,56 @@ pub(super) fn mean_kl(
     kl_diag_batch(&p, &q, &mut kl)?;
     Ok(kl.iter().sum::<f64>() / kl.len() as f64)
 }
+
+#[cfg(test)]
+mod tests {
+    use divergence::kernel::Gaussian;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::config::Algo;
+
+    // The clip fraction counts |r − 1| > ε strictly, as CleanRL's `clipfracs` does: a ratio exactly at the edge is
+    // not clipped. The edge is built from the very operations `diagnose` performs (ln π from `diag_row::log_prob`,
+    // r = exp(ln π − ln π_old)), so row 0 sits on it bit for bit; row 1 is beyond it and row 2 has r = 1.
+    #[test]
+    fn the_clip_fraction_counts_ratios_beyond_epsilon_strictly() {
+        let config = crate::run::test_config("paper", "hopper", Algo::PPO_CLIP, 0, &[]);
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let policy = Policy::new(&config.policy, 3, &[-1.0], &[1.0], &mut rng).unwrap();
+        let (actions, mean, log_std) = ([0.3, -0.2, 0.1], [0.0; 3], [0.0; 3]);
+        let lp: Vec<f64> = (0..3)
+            .map(|t| diag_row::log_prob(&actions[t..=t], &mean[t..=t], &log_std[t..=t]).unwrap())
+            .collect();
+        let old = OldPolicy {
+            mean: mean.to_vec(),
+            log_std: log_std.to_vec(),
+            log_prob: vec![lp[0] + 0.5, lp[1] + 1.0, lp[2]],
+        };
+        let edge = ((lp[0] - old.log_prob[0]).exp() - 1.0).abs();
+        assert!(((lp[1] - old.log_prob[1]).exp() - 1.0).abs() > edge);
+        let kernel = Gaussian::new(1.0).unwrap();
+        let batch = UpdatedBatch {
+            n: 1,
+            actions: &actions,
+            old: &old,
+            mean: &mean,
+            log_std: &log_std,
+            adv_batch_norm: &[0.0; 3],
+            policy: &policy,
+            policy_old: &policy,
+        };
+        let clip_fraction = |clip_epsilon| {
+            let measures = Measures {
+                clip_epsilon,
+                kernel: &kernel,
+                penalty_kernel: None,
+            };
+            diagnose(&batch, &measures).unwrap().clip_fraction
+        };
+        // Exact: counts over T = 3.
+        assert_eq!(clip_fraction(edge), 1.0 / 3.0);
+        assert_eq!(clip_fraction(edge.next_down()), 2.0 / 3.0);
+    }
+}

@@ -448,3 +448,24 @@ pub fn sample_action(
 ) -> Result<()> {
     diag_row::sample_into(rng, mean, log_std, out).map_err(AgentError::from)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::EpochTotals;
+
+    // With no critic step (`update.critic_epochs = 0`) the value loss is `f64::NAN`, the positive quiet NaN that
+    // `"NaN".parse()` gives: a live event file and one rewritten from `metrics.csv` on resume then hold the same
+    // bits. 0.0 / 0.0 computed at run time is the negative default NaN on x86-64 (`black_box` keeps the compiler
+    // from folding it to the positive one, as it would for constants).
+    #[test]
+    fn the_value_loss_of_an_update_without_critic_steps_is_the_parsed_nan() {
+        let none = std::hint::black_box(EpochTotals::default()).mean_value_loss();
+        assert_eq!(none.to_bits(), "NaN".parse::<f64>().unwrap().to_bits());
+        let two = EpochTotals {
+            value_loss_sum: 3.0,
+            value_loss_count: 2,
+            actor_steps: 0,
+        };
+        assert_eq!(two.mean_value_loss(), 1.5);
+    }
+}
