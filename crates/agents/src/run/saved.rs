@@ -245,14 +245,15 @@ mod tests {
         // A folder with a policy file and a config.toml but no checkpoint plays from the policy file (cargo-mutants:
         // reading the checkpoint when either file is there, `&&` → `||`, survived).
         std::fs::create_dir_all(&record_dir).unwrap();
-        from_checkpoint
-            .write_file(&record_dir.join(files::POLICY))
-            .unwrap();
+        let policy_file = record_dir.join(files::POLICY);
+        from_checkpoint.write_file(&policy_file).unwrap();
         std::fs::copy(run_dir.join(files::CONFIG), record_dir.join(files::CONFIG)).unwrap();
         let from_file = SavedPolicy::open(&record_dir).unwrap();
         assert!(matches!(from_file.source(), PolicySource::PolicyFile(_)));
-        let file = record_dir.join(files::POLICY);
-        assert_eq!(from_file.source().to_string(), file.display().to_string());
+        assert_eq!(
+            from_file.source().to_string(),
+            policy_file.display().to_string()
+        );
         assert_eq!(returns_of(&from_file), eval.returns);
         // Sampled actions reach the bounds at times: their saturated share is a share of the 2 × 120 components
         // (measured 0.079, 19 of them; cargo-mutants: the count itself, `/` → `%`, survived).

@@ -183,7 +183,7 @@ mod tests {
     // r = exp(ln π − ln π_old)), so row 0 sits on it bit for bit; row 1 is beyond it and row 2 has r = 1.
     #[test]
     fn the_clip_fraction_counts_ratios_beyond_epsilon_strictly() {
-        let config = crate::run::test_config("paper", "hopper", Algo::PPO_CLIP, 0, &[]);
+        let config = crate::profile::paper(envs::Task::Pendulum, Algo::PPO_CLIP, 0);
         let mut rng = ChaCha8Rng::seed_from_u64(0);
         let policy = Policy::new(&config.policy, 3, &[-1.0], &[1.0], &mut rng).unwrap();
         let (actions, mean, log_std) = ([0.3, -0.2, 0.1], [0.0; 3], [0.0; 3]);
